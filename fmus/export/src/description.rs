@@ -1,0 +1,217 @@
+//! `modelDescription.xml` generated from the variable table, with a GUID derived from the
+//! content, so that the XML and the library can never disagree.
+
+use crate::variables::{Causality, Initial, ModelTable, Variability};
+use sha2::{Digest, Sha256};
+use std::collections::BTreeSet;
+use std::fmt::Write;
+
+/// Log categories the FMUs declare and honour in `fmi2SetDebugLogging`.
+pub const LOG_CATEGORIES: [(&str, &str); 4] = [
+    ("logEvents", "Initialization, resets and state restores"),
+    ("logStatusWarning", "Calls that returned fmi2Warning"),
+    ("logStatusError", "Calls that returned fmi2Error"),
+    ("logStatusFatal", "Calls that returned fmi2Fatal"),
+];
+
+/// The GUID of a model: the first 128 bits of the SHA-256 of its description body.
+pub fn guid(table: &ModelTable) -> String {
+    let digest = Sha256::digest(body(table).as_bytes());
+    let h: String = digest[..16].iter().map(|b| format!("{b:02x}")).collect();
+    format!(
+        "{{{}-{}-{}-{}-{}}}",
+        &h[0..8],
+        &h[8..12],
+        &h[12..16],
+        &h[16..20],
+        &h[20..32]
+    )
+}
+
+/// The complete `modelDescription.xml`.
+pub fn model_description(table: &ModelTable) -> String {
+    let info = &table.info;
+    let mut x = String::new();
+    x.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+    let _ = writeln!(
+        x,
+        "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"{}\" guid=\"{}\" \
+         description=\"{}\" author=\"{}\" version=\"{}\" generationTool=\"fmusyn fmusyn-export\" \
+         variableNamingConvention=\"structured\" numberOfEventIndicators=\"0\">",
+        esc(info.name),
+        guid(table),
+        esc(info.description),
+        esc(info.author),
+        esc(info.version),
+    );
+    x.push_str(&body(table));
+    x.push_str("</fmiModelDescription>\n");
+    x
+}
+
+/// Everything inside the root element; the GUID hashes this.
+fn body(table: &ModelTable) -> String {
+    let info = &table.info;
+    let id = esc(info.name);
+    let mut x = String::new();
+    let common = "needsExecutionTool=\"false\" canBeInstantiatedOnlyOncePerProcess=\"false\" \
+                  canNotUseMemoryManagementFunctions=\"true\" canGetAndSetFMUstate=\"true\" \
+                  canSerializeFMUstate=\"true\" providesDirectionalDerivative=\"false\"";
+    let _ = writeln!(
+        x,
+        "  <ModelExchange modelIdentifier=\"{id}\" completedIntegratorStepNotNeeded=\"true\" {common}/>"
+    );
+    let _ = writeln!(
+        x,
+        "  <CoSimulation modelIdentifier=\"{id}\" canHandleVariableCommunicationStepSize=\"true\" \
+         canInterpolateInputs=\"false\" maxOutputDerivativeOrder=\"0\" canRunAsynchronuously=\"false\" {common}/>"
+    );
+    let units: BTreeSet<&str> = table.variables.iter().filter_map(|v| v.unit.as_deref()).collect();
+    if !units.is_empty() {
+        x.push_str("  <UnitDefinitions>\n");
+        for u in units {
+            let _ = writeln!(x, "    <Unit name=\"{}\"/>", esc(u));
+        }
+        x.push_str("  </UnitDefinitions>\n");
+    }
+    x.push_str("  <LogCategories>\n");
+    for (name, text) in LOG_CATEGORIES {
+        let _ = writeln!(x, "    <Category name=\"{name}\" description=\"{text}\"/>");
+    }
+    x.push_str("  </LogCategories>\n");
+    let _ = writeln!(
+        x,
+        "  <DefaultExperiment startTime=\"0\" stopTime=\"{:?}\" stepSize=\"{:?}\"/>",
+        info.default_stop_time, info.default_step
+    );
+    x.push_str("  <ModelVariables>\n");
+    for (vr, v) in table.variables.iter().enumerate() {
+        let _ = write!(
+            x,
+            "    <ScalarVariable name=\"{}\" valueReference=\"{vr}\" causality=\"{}\" variability=\"{}\"",
+            esc(&v.name),
+            match v.causality {
+                Causality::Parameter => "parameter",
+                Causality::Input => "input",
+                Causality::Output => "output",
+                Causality::Local => "local",
+            },
+            match v.variability {
+                Variability::Fixed => "fixed",
+                Variability::Tunable => "tunable",
+                Variability::Continuous => "continuous",
+            },
+        );
+        if let Some(initial) = v.initial {
+            let _ = write!(
+                x,
+                " initial=\"{}\"",
+                match initial {
+                    Initial::Exact => "exact",
+                    Initial::Calculated => "calculated",
+                }
+            );
+        }
+        if !v.description.is_empty() {
+            let _ = write!(x, " description=\"{}\"", esc(&v.description));
+        }
+        x.push_str(">\n      <Real");
+        if let Some(s) = v.start {
+            let _ = write!(x, " start=\"{s:?}\"");
+        }
+        if let Some(u) = &v.unit {
+            let _ = write!(x, " unit=\"{}\"", esc(u));
+        }
+        for (key, val) in [("min", v.min), ("max", v.max), ("nominal", v.nominal)] {
+            if let Some(val) = val {
+                let _ = write!(x, " {key}=\"{val:?}\"");
+            }
+        }
+        if let Some(s) = v.derivative_of {
+            let _ = write!(x, " derivative=\"{}\"", s + 1);
+        }
+        x.push_str("/>\n    </ScalarVariable>\n");
+    }
+    x.push_str("  </ModelVariables>\n  <ModelStructure>\n");
+    let outputs: Vec<usize> = table.outputs().collect();
+    section(&mut x, "Outputs", &outputs);
+    section(&mut x, "Derivatives", &table.derivatives);
+    let mut initial_unknowns: Vec<usize> = table
+        .variables
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| {
+            v.initial == Some(Initial::Calculated)
+                && (v.causality == Causality::Output || v.derivative_of.is_some())
+        })
+        .map(|(i, _)| i)
+        .collect();
+    initial_unknowns.sort_unstable();
+    section(&mut x, "InitialUnknowns", &initial_unknowns);
+    x.push_str("  </ModelStructure>\n");
+    x
+}
+
+fn section(x: &mut String, name: &str, vrs: &[usize]) {
+    if vrs.is_empty() {
+        return;
+    }
+    let _ = writeln!(x, "    <{name}>");
+    for vr in vrs {
+        let _ = writeln!(x, "      <Unknown index=\"{}\"/>", vr + 1);
+    }
+    let _ = writeln!(x, "    </{name}>");
+}
+
+/// Escapes text for an XML attribute.
+fn esc(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&apos;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::variables::{ModelInfo, TableBuilder, Variable};
+
+    fn table(k: f64) -> ModelTable {
+        let mut b = TableBuilder::new(ModelInfo {
+            name: "Demo",
+            description: "a <demo> & \"test\"",
+            author: "",
+            version: "1",
+            default_stop_time: 1.0,
+            default_step: 0.1,
+            internal_step: 0.01,
+        });
+        b.add(Variable::parameter("k", k).unit("1/s"));
+        b.state(Variable::output("x").unit("m"));
+        b.build()
+    }
+
+    #[test]
+    fn guid_follows_the_content() {
+        assert_eq!(guid(&table(1.0)), guid(&table(1.0)));
+        assert_ne!(guid(&table(1.0)), guid(&table(2.0)));
+        assert_eq!(guid(&table(1.0)).len(), 38);
+    }
+
+    #[test]
+    fn description_has_structure_indices_and_escapes() {
+        let xml = model_description(&table(1.0));
+        assert!(xml.contains("description=\"a &lt;demo&gt; &amp; &quot;test&quot;\""));
+        assert!(xml.contains("<Real unit=\"m/s\" derivative=\"2\"/>"));
+        assert!(xml.contains("<Outputs>\n      <Unknown index=\"2\"/>"));
+        assert!(xml.contains("<Unit name=\"1/s\"/>"));
+    }
+}

@@ -1,0 +1,318 @@
+//! One FMU instance in safe Rust: variable values, continuous state, the state machine
+//! and the integrator. The C functions in [`crate::api`] only translate pointers.
+
+use crate::ffi::{FmuType, Status};
+use crate::integrator::{Rk4, substeps};
+use crate::logger::Logger;
+use crate::model::Model;
+use crate::phase::Phase;
+use crate::variables::{Causality, ModelTable, Variability};
+
+/// A failed call: the message goes to the importer's logger.
+pub type CallResult<T = Status> = Result<T, String>;
+
+/// The part of an instance that `fmi2GetFMUstate` saves.
+#[derive(Clone, Debug)]
+pub struct Snapshot<M> {
+    pub(crate) phase: Phase,
+    pub(crate) time: f64,
+    pub(crate) values: Vec<f64>,
+    pub(crate) x: Vec<f64>,
+    pub(crate) model: Option<M>,
+}
+
+/// An instance of model `M`.
+pub struct Instance<M: Model> {
+    pub(crate) kind: FmuType,
+    pub(crate) log: Logger,
+    pub(crate) s: Snapshot<M>,
+    /// Outputs and derivatives in `s.values` lag behind the state.
+    stale: bool,
+    u: Vec<f64>,
+    dx: Vec<f64>,
+    rk4: Rk4,
+}
+
+fn table<M: Model>() -> &'static ModelTable {
+    M::table()
+}
+
+impl<M: Model> Instance<M> {
+    /// A new instance with start values, in state `Instantiated`.
+    pub fn new(kind: FmuType, log: Logger) -> Self {
+        let t = table::<M>();
+        let n = t.states.len();
+        Instance {
+            kind,
+            log,
+            s: Snapshot {
+                phase: Phase::Instantiated,
+                time: 0.0,
+                values: t.start_values(),
+                x: vec![0.0; n],
+                model: None,
+            },
+            stale: true,
+            u: vec![0.0; t.inputs.len()],
+            dx: vec![0.0; n],
+            rk4: Rk4::new(n),
+        }
+    }
+
+    /// Current state of the state machine.
+    pub fn phase(&self) -> Phase {
+        self.s.phase
+    }
+
+    /// Moves to `phase` (used by the C layer for error states).
+    pub fn set_phase(&mut self, phase: Phase) {
+        self.s.phase = phase;
+    }
+
+    /// `fmi2Reset`: back to `Instantiated` with start values; logger settings are kept.
+    pub fn reset(&mut self) {
+        let t = table::<M>();
+        self.s.phase = Phase::Instantiated;
+        self.s.time = 0.0;
+        self.s.values.copy_from_slice(&t.start_values());
+        self.s.x.iter_mut().for_each(|x| *x = 0.0);
+        self.s.model = None;
+        self.stale = true;
+    }
+
+    /// `fmi2SetupExperiment`.
+    pub fn setup_experiment(&mut self, start_time: f64) -> CallResult {
+        if !start_time.is_finite() {
+            return Err(format!("start time {start_time} is not finite"));
+        }
+        self.s.time = start_time;
+        Ok(Status::Ok)
+    }
+
+    /// `fmi2EnterInitializationMode`.
+    pub fn enter_initialization(&mut self) -> CallResult {
+        self.s.phase = Phase::InitializationMode;
+        Ok(Status::Ok)
+    }
+
+    /// `fmi2ExitInitializationMode`: builds the model and its initial state.
+    pub fn exit_initialization(&mut self) -> CallResult {
+        self.refresh()?;
+        self.s.phase = match self.kind {
+            FmuType::CoSimulation => Phase::StepComplete,
+            FmuType::ModelExchange => Phase::EventMode,
+        };
+        self.log.log(Status::Ok, "initialization done");
+        Ok(Status::Ok)
+    }
+
+    fn initializing(&self) -> bool {
+        matches!(self.s.phase, Phase::Instantiated | Phase::InitializationMode)
+    }
+
+    /// Brings outputs and derivatives up to date with the state (building the model and
+    /// its initial state first while initializing).
+    fn refresh(&mut self) -> CallResult<()> {
+        let t = table::<M>();
+        if self.s.model.is_none() {
+            self.s.model = Some(M::new(&self.s.values)?);
+            self.stale = true;
+        }
+        if !self.stale {
+            return Ok(());
+        }
+        let model = self.s.model.as_ref().expect("model built above");
+        if self.initializing() {
+            model.initial_state(&mut self.s.x);
+        }
+        for (u, &vr) in self.u.iter_mut().zip(&t.inputs) {
+            *u = self.s.values[vr];
+        }
+        model.derivatives(self.s.time, &self.s.x, &self.u, &mut self.dx);
+        for (i, &vr) in t.states.iter().enumerate() {
+            self.s.values[vr] = self.s.x[i];
+        }
+        for (i, &vr) in t.derivatives.iter().enumerate() {
+            self.s.values[vr] = self.dx[i];
+        }
+        model.outputs(self.s.time, &self.s.x, &self.u, &mut self.s.values);
+        self.stale = false;
+        Ok(())
+    }
+
+    fn check_vr(vr: u32) -> CallResult<usize> {
+        let n = table::<M>().variables.len();
+        let vr = vr as usize;
+        if vr < n {
+            Ok(vr)
+        } else {
+            Err(format!(
+                "unknown value reference {vr} (the model has 0..{})",
+                n - 1
+            ))
+        }
+    }
+
+    /// `fmi2GetReal`.
+    pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> CallResult {
+        for &vr in vrs {
+            Self::check_vr(vr)?;
+        }
+        self.refresh()?;
+        for (o, &vr) in out.iter_mut().zip(vrs) {
+            *o = self.s.values[vr as usize];
+        }
+        Ok(Status::Ok)
+    }
+
+    /// `fmi2SetReal`: all values are checked before any is written.
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
+        let t = table::<M>();
+        for (&vr, &value) in vrs.iter().zip(values) {
+            let var = &t.variables[Self::check_vr(vr)?];
+            if !var.is_settable() {
+                return Err(format!(
+                    "'{}' (vr {vr}) is a calculated {}; it cannot be set",
+                    var.name,
+                    if var.causality == Causality::Output {
+                        "output"
+                    } else {
+                        "variable"
+                    }
+                ));
+            }
+            if var.variability == Variability::Fixed && !self.initializing() {
+                return Err(format!(
+                    "'{}' (vr {vr}) is a fixed parameter; it cannot be set after initialization",
+                    var.name
+                ));
+            }
+            var.check_range(value).map_err(|e| format!("{e} (vr {vr})"))?;
+        }
+        for (&vr, &value) in vrs.iter().zip(values) {
+            let vr = vr as usize;
+            if t.variables[vr].causality == Causality::Parameter {
+                self.s.model = None;
+            }
+            self.s.values[vr] = value;
+        }
+        self.stale = true;
+        Ok(Status::Ok)
+    }
+
+    /// `fmi2DoStep`: integrates from `t` over `h` with the inputs held.
+    pub fn do_step(&mut self, t: f64, h: f64) -> CallResult {
+        if !(h >= 0.0 && h.is_finite()) {
+            return Err(format!("communication step size {h} must be finite and >= 0"));
+        }
+        if !t.is_finite() || (t - self.s.time).abs() > 1e-9 * self.s.time.abs().max(1.0) {
+            return Err(format!(
+                "current communication point {t} differs from the FMU time {}",
+                self.s.time
+            ));
+        }
+        if h == 0.0 {
+            return Ok(Status::Ok);
+        }
+        let tab = table::<M>();
+        for (u, &vr) in self.u.iter_mut().zip(&tab.inputs) {
+            *u = self.s.values[vr];
+        }
+        if self.s.model.is_none() {
+            // A deserialized state carries values, not the model built from them.
+            self.s.model = Some(M::new(&self.s.values)?);
+        }
+        let model = self.s.model.as_ref().expect("model built above");
+        let max_step = self.s.values[tab.internal_step];
+        let u = &self.u;
+        self.rk4.integrate(
+            |ti, x, dx| model.derivatives(ti, x, u, dx),
+            t,
+            &mut self.s.x,
+            h,
+            substeps(h, max_step),
+        );
+        self.s.time = t + h;
+        if let Some(i) = self.s.x.iter().position(|x| !x.is_finite()) {
+            let name = &tab.variables[tab.states[i]].name;
+            return Err(format!(
+                "state '{name}' became {} in the step from t = {t} to {}",
+                self.s.x[i], self.s.time
+            ));
+        }
+        for (i, &vr) in tab.states.iter().enumerate() {
+            self.s.values[vr] = self.s.x[i];
+        }
+        self.stale = true;
+        Ok(Status::Ok)
+    }
+
+    /// `fmi2SetTime` (Model Exchange).
+    pub fn set_time(&mut self, t: f64) -> CallResult {
+        if !t.is_finite() {
+            return Err(format!("time {t} is not finite"));
+        }
+        self.s.time = t;
+        self.stale = true;
+        Ok(Status::Ok)
+    }
+
+    /// `fmi2SetContinuousStates` (Model Exchange).
+    pub fn set_states(&mut self, x: &[f64]) -> CallResult {
+        self.check_nx(x.len())?;
+        if let Some(i) = x.iter().position(|v| v.is_nan()) {
+            return Err(format!("state {i} is NaN"));
+        }
+        self.s.x.copy_from_slice(x);
+        self.stale = true;
+        Ok(Status::Ok)
+    }
+
+    /// `fmi2GetContinuousStates`.
+    pub fn get_states(&mut self, x: &mut [f64]) -> CallResult {
+        self.check_nx(x.len())?;
+        self.refresh()?;
+        x.copy_from_slice(&self.s.x);
+        Ok(Status::Ok)
+    }
+
+    /// `fmi2GetDerivatives`.
+    pub fn get_derivatives(&mut self, dx: &mut [f64]) -> CallResult {
+        self.check_nx(dx.len())?;
+        self.refresh()?;
+        dx.copy_from_slice(&self.dx);
+        Ok(Status::Ok)
+    }
+
+    /// `fmi2GetNominalsOfContinuousStates`.
+    pub fn get_nominals(&self, nominals: &mut [f64]) -> CallResult {
+        self.check_nx(nominals.len())?;
+        let t = table::<M>();
+        for (n, &vr) in nominals.iter_mut().zip(&t.states) {
+            *n = t.variables[vr].nominal.unwrap_or(1.0);
+        }
+        Ok(Status::Ok)
+    }
+
+    fn check_nx(&self, n: usize) -> CallResult<()> {
+        let nx = self.s.x.len();
+        if n == nx {
+            Ok(())
+        } else {
+            Err(format!("the model has {nx} continuous states, not {n}"))
+        }
+    }
+
+    /// `fmi2GetFMUstate`.
+    pub fn snapshot(&self) -> Snapshot<M> {
+        self.s.clone()
+    }
+
+    /// `fmi2SetFMUstate`.
+    pub fn restore(&mut self, snapshot: &Snapshot<M>) {
+        self.s.clone_from(snapshot);
+        self.stale = true;
+        self.log
+            .log(Status::Ok, &format!("state restored at t = {}", self.s.time));
+    }
+}

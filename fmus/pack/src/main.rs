@@ -1,0 +1,44 @@
+//! `cargo run -p fmu-pack`: builds every plant library in release mode and writes
+//! `target/fmu/<ModelName>.fmu`.
+
+use fmu_pack::{PLANTS, write_fmu};
+use std::path::PathBuf;
+use std::process::{Command, ExitCode};
+
+fn main() -> ExitCode {
+    let workspace = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let target = std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| workspace.join("target"));
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let mut build = Command::new(cargo);
+    build
+        .current_dir(&workspace)
+        .args(["build", "--release", "--lib", "--quiet"]);
+    for plant in PLANTS {
+        build.args(["-p", plant.package]);
+    }
+    match build.status() {
+        Ok(s) if s.success() => {}
+        Ok(s) => {
+            eprintln!("fmu-pack: cargo build of the plant libraries failed ({s})");
+            return ExitCode::FAILURE;
+        }
+        Err(e) => {
+            eprintln!("fmu-pack: cannot run cargo: {e}");
+            return ExitCode::FAILURE;
+        }
+    }
+    for plant in PLANTS {
+        let library = target
+            .join("release")
+            .join(format!("lib{}.so", plant.package.replace('-', "_")));
+        let fmu = target.join("fmu").join(format!("{}.fmu", plant.identifier));
+        if let Err(e) = write_fmu(&fmu, &(plant.description)(), &library, plant.identifier) {
+            eprintln!("fmu-pack: cannot write {}: {e}", fmu.display());
+            return ExitCode::FAILURE;
+        }
+        println!("{}", fmu.display());
+    }
+    ExitCode::SUCCESS
+}

@@ -1,0 +1,174 @@
+//! Loading FMI 2.0 FMUs at run time: unpack, parse the model description, load the
+//! library, instantiate. This module is the only place that calls foreign code.
+
+mod archive;
+mod binding;
+pub mod description;
+mod error;
+mod instance;
+mod log;
+
+pub use binding::Kind;
+pub use description::{ModelDescription, ScalarVariable, VarType};
+pub use error::{FmuError, Status};
+pub use instance::Instance;
+
+use binding::Binding;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex, OnceLock};
+use tempfile::TempDir;
+
+/// The platform directory of the binaries this build loads.
+pub const PLATFORM: &str = "linux64";
+
+/// An unpacked FMU. Its instances keep the loaded library alive through an `Arc`; the
+/// unpacked files (and the resources directory) live as long as the `Fmu`.
+pub struct Fmu {
+    path: PathBuf,
+    label: Arc<str>,
+    dir: TempDir,
+    description: ModelDescription,
+    cs: OnceLock<Arc<Binding>>,
+    me: OnceLock<Arc<Binding>>,
+    load_lock: Mutex<()>,
+    live: Arc<AtomicUsize>,
+}
+
+impl Fmu {
+    /// Unpacks and checks the FMU at `path`.
+    pub fn open(path: impl AsRef<Path>) -> Result<Fmu, FmuError> {
+        let path = path.as_ref().to_path_buf();
+        let archive_err = |reason: String| FmuError::Archive {
+            path: path.clone(),
+            reason,
+        };
+        let desc_err = |reason: String| FmuError::Description {
+            path: path.clone(),
+            reason,
+        };
+        let dir = archive::unpack(&path).map_err(archive_err)?;
+        let xml_path = dir.path().join("modelDescription.xml");
+        let xml = match std::fs::read(&xml_path) {
+            Ok(bytes) => String::from_utf8(bytes).map_err(|_| desc_err("not UTF-8 text".into()))?,
+            Err(_) => {
+                return Err(archive_err(
+                    "the archive has no modelDescription.xml at its root".into(),
+                ));
+            }
+        };
+        let description = ModelDescription::parse(&xml).map_err(desc_err)?;
+        if description.fmi_version.trim() != "2.0" {
+            return Err(desc_err(format!(
+                "fmiVersion is \"{}\"; only FMI 2.0 is supported",
+                description.fmi_version
+            )));
+        }
+        if description.co_simulation.is_none() && description.model_exchange.is_none() {
+            return Err(desc_err(
+                "neither CoSimulation nor ModelExchange is declared".into(),
+            ));
+        }
+        if description.guid.trim().is_empty() {
+            return Err(desc_err("the guid attribute is missing or empty".into()));
+        }
+        let label: Arc<str> = path.display().to_string().into();
+        Ok(Fmu {
+            path,
+            label,
+            dir,
+            description,
+            cs: OnceLock::new(),
+            me: OnceLock::new(),
+            load_lock: Mutex::new(()),
+            live: Arc::new(AtomicUsize::new(0)),
+        })
+    }
+
+    /// The FMU file this was opened from.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The parsed model description.
+    pub fn description(&self) -> &ModelDescription {
+        &self.description
+    }
+
+    fn binding(&self, kind: Kind) -> Result<Arc<Binding>, FmuError> {
+        let (cell, iface) = match kind {
+            Kind::CoSimulation => (&self.cs, &self.description.co_simulation),
+            Kind::ModelExchange => (&self.me, &self.description.model_exchange),
+        };
+        if let Some(b) = cell.get() {
+            return Ok(b.clone());
+        }
+        let lib_err = |reason: String| FmuError::Library {
+            path: self.path.clone(),
+            reason,
+        };
+        let iface = iface
+            .as_ref()
+            .ok_or_else(|| lib_err(format!("the FMU does not support {kind:?}")))?;
+        let _guard = self.load_lock.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(b) = cell.get() {
+            return Ok(b.clone());
+        }
+        let rel = format!("binaries/{PLATFORM}/{}.so", iface.model_identifier);
+        let lib = self.dir.path().join(&rel);
+        if !lib.is_file() {
+            let found: Vec<String> = std::fs::read_dir(self.dir.path().join("binaries"))
+                .map(|d| {
+                    d.filter_map(|e| e.ok())
+                        .map(|e| e.file_name().to_string_lossy().into_owned())
+                        .collect()
+                })
+                .unwrap_or_default();
+            return Err(lib_err(format!(
+                "no {rel} in the archive (binaries for: {})",
+                if found.is_empty() {
+                    "none".to_owned()
+                } else {
+                    found.join(", ")
+                }
+            )));
+        }
+        let binding = Binding::load(&lib, kind).map_err(|e| lib_err(format!("{rel}: {e}")))?;
+        // SAFETY: fmi2GetVersion takes no arguments and returns a static string.
+        let version = unsafe { std::ffi::CStr::from_ptr((binding.common.get_version)()) };
+        if version.to_bytes() != b"2.0" {
+            return Err(lib_err(format!(
+                "{rel}: fmi2GetVersion returns {version:?}, not \"2.0\""
+            )));
+        }
+        let binding = Arc::new(binding);
+        let _ = cell.set(binding.clone());
+        Ok(binding)
+    }
+
+    /// Creates an instance for `kind`. Respects `canBeInstantiatedOnlyOncePerProcess`.
+    pub fn instantiate(&self, kind: Kind, name: &str) -> Result<Instance, FmuError> {
+        let binding = self.binding(kind)?;
+        let iface = match kind {
+            Kind::CoSimulation => self.description.co_simulation.as_ref(),
+            Kind::ModelExchange => self.description.model_exchange.as_ref(),
+        }
+        .expect("binding loaded for a declared interface");
+        if iface.flag("canBeInstantiatedOnlyOncePerProcess") && self.live.load(Ordering::SeqCst) > 0 {
+            return Err(FmuError::Variable {
+                fmu: self.label.to_string(),
+                reason: "canBeInstantiatedOnlyOncePerProcess is set and an instance exists already".into(),
+            });
+        }
+        let resources = format!("file://{}/resources", self.dir.path().display());
+        Instance::new(
+            self.label.clone(),
+            binding,
+            kind,
+            name,
+            &self.description.guid,
+            &resources,
+            self.live.clone(),
+        )
+    }
+}

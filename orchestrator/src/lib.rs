@@ -1,0 +1,16 @@
+//! fmusyn orchestrator: loads any FMI 2.0 FMU at run time and simulates it open loop or in
+//! closed loop with a structured controller, and linearizes it through Model Exchange.
+//!
+//! Data flow: [`fmu::Fmu::open`] unpacks and checks an archive, [`fmu::Fmu::instantiate`]
+//! gives `Send` instances, [`simulate::run`] steps an instance on a communication grid
+//! (driven by an input [`trajectory::Trajectory`] and/or a [`controller::IntegralController`])
+//! and returns a `Trajectory`; [`linearize::linearize`] gives `A, B, C, D`.
+//! The library knows nothing of any particular plant.
+
+pub mod controller;
+pub mod fmu;
+pub mod linearize;
+pub mod plot;
+pub mod simulate;
+pub mod trajectory;
+pub mod variables;

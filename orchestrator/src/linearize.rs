@@ -1,0 +1,147 @@
+//! Linearization of any FMU with a Model Exchange interface at its initial (or a given)
+//! operating point, by central differences of `fmi2GetDerivatives` and `fmi2GetReal`.
+//!
+//! The perturbation of state or input `v` is `h = eps^(1/3) * max(1, |v|)` (about
+//! `6e-6` for unit values), the step that balances the `O(h^2)` truncation error of
+//! central differences against the `O(eps / h)` rounding error.
+
+use crate::fmu::{Fmu, FmuError, Instance, Kind, ModelDescription};
+use crate::simulate::{Setup, initialize, output_names};
+use crate::variables::real_vrs;
+use nalgebra::{DMatrix, DVector};
+
+/// `x' = A dx + B du`, `dy = C dx + D du` around `(x0, u0)`.
+#[derive(Clone, Debug)]
+pub struct Linearization {
+    pub states: Vec<String>,
+    pub inputs: Vec<String>,
+    pub outputs: Vec<String>,
+    pub x0: Vec<f64>,
+    pub u0: Vec<f64>,
+    pub y0: Vec<f64>,
+    pub a: DMatrix<f64>,
+    pub b: DMatrix<f64>,
+    pub c: DMatrix<f64>,
+    pub d: DMatrix<f64>,
+}
+
+/// Names of the continuous states in state-vector order (the order of
+/// `ModelStructure/Derivatives`).
+pub fn state_names(md: &ModelDescription) -> Result<Vec<String>, String> {
+    md.derivatives
+        .iter()
+        .map(|&i| {
+            let der = md.variables.get(i).ok_or("a Derivatives index is out of range")?;
+            let s = der.derivative.ok_or_else(|| {
+                format!(
+                    "'{}' is listed as a derivative but has no derivative attribute",
+                    der.name
+                )
+            })?;
+            md.variables
+                .get(s - 1)
+                .map(|v| v.name.clone())
+                .ok_or_else(|| format!("the derivative attribute of '{}' is out of range", der.name))
+        })
+        .collect()
+}
+
+struct Evaluator {
+    inst: Instance,
+    in_vrs: Vec<u32>,
+    out_vrs: Vec<u32>,
+}
+
+impl Evaluator {
+    fn eval(&mut self, x: &[f64], u: &[f64]) -> Result<(DVector<f64>, DVector<f64>), FmuError> {
+        self.inst.set_real(&self.in_vrs, u)?;
+        self.inst.set_continuous_states(x)?;
+        let mut dx = DVector::zeros(x.len());
+        let mut y = DVector::zeros(self.out_vrs.len());
+        self.inst.get_derivatives(dx.as_mut_slice())?;
+        self.inst.get_real(&self.out_vrs, y.as_mut_slice())?;
+        Ok((dx, y))
+    }
+}
+
+/// Linearizes `fmu` at the operating point reached by initializing it with `setup`'s
+/// start values.
+pub fn linearize(fmu: &Fmu, setup: &Setup) -> Result<Linearization, FmuError> {
+    let md = fmu.description();
+    let label = fmu.path().display().to_string();
+    let states = state_names(md).map_err(|reason| FmuError::Variable {
+        fmu: label.clone(),
+        reason,
+    })?;
+    let inputs: Vec<String> = md.by_causality("input").map(|v| v.name.clone()).collect();
+    let outputs = output_names(md);
+    let mut inst = fmu.instantiate(Kind::ModelExchange, "linearize")?;
+    initialize(&mut inst, md, setup, true)?;
+    inst.settle_discrete_states()?;
+    inst.enter_continuous_time_mode()?;
+    let mut x0 = vec![0.0; states.len()];
+    inst.get_continuous_states(&mut x0)?;
+    let in_vrs = real_vrs(md, &label, &inputs)?;
+    let mut u0 = vec![0.0; inputs.len()];
+    inst.get_real(&in_vrs, &mut u0)?;
+    let out_vrs = real_vrs(md, &label, &outputs)?;
+    let mut ev = Evaluator {
+        inst,
+        in_vrs,
+        out_vrs,
+    };
+    let (_, y0) = ev.eval(&x0, &u0)?;
+    let (nx, nu, ny) = (states.len(), inputs.len(), outputs.len());
+    let (mut a, mut b) = (DMatrix::zeros(nx, nx), DMatrix::zeros(nx, nu));
+    let (mut c, mut d) = (DMatrix::zeros(ny, nx), DMatrix::zeros(ny, nu));
+    let step = |v: f64| f64::EPSILON.cbrt() * v.abs().max(1.0);
+    for j in 0..nx + nu {
+        let (mut xp, mut xm, mut up, mut um) = (x0.clone(), x0.clone(), u0.clone(), u0.clone());
+        let h = if j < nx { step(x0[j]) } else { step(u0[j - nx]) };
+        if j < nx {
+            xp[j] += h;
+            xm[j] -= h;
+        } else {
+            up[j - nx] += h;
+            um[j - nx] -= h;
+        }
+        let (fp, yp) = ev.eval(&xp, &up)?;
+        let (fm, ym) = ev.eval(&xm, &um)?;
+        let df = (fp - fm) / (2.0 * h);
+        let dy = (yp - ym) / (2.0 * h);
+        if j < nx {
+            a.set_column(j, &df);
+            c.set_column(j, &dy);
+        } else {
+            b.set_column(j - nx, &df);
+            d.set_column(j - nx, &dy);
+        }
+    }
+    Ok(Linearization {
+        states,
+        inputs,
+        outputs,
+        x0,
+        u0,
+        y0: y0.as_slice().to_vec(),
+        a,
+        b,
+        c,
+        d,
+    })
+}
+
+fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
+    m.row_iter().map(|r| r.iter().copied().collect()).collect()
+}
+
+impl Linearization {
+    /// JSON with row-major matrices `A`, `B`, `C`, `D` and the names of rows and columns.
+    pub fn to_json(&self) -> serde_json::Value {
+        serde_json::json!({
+            "states": self.states, "inputs": self.inputs, "outputs": self.outputs,
+            "x0": self.x0, "u0": self.u0, "y0": self.y0,
+            "A": rows(&self.a), "B": rows(&self.b), "C": rows(&self.c), "D": rows(&self.d),
+        })
+    }
+}

@@ -1,0 +1,430 @@
+//! `fmusyn`: the command-line front end. It parses arguments, calls the library, prints
+//! one-line errors and maps them to exit codes.
+
+use anyhow::{Context, Result, anyhow, bail};
+use clap::{Parser, Subcommand};
+use orchestrator::controller::IntegralController;
+use orchestrator::fmu::{Fmu, Kind, ModelDescription, ScalarVariable};
+use orchestrator::linearize::linearize;
+use orchestrator::plot::{Panel, write_svg};
+use orchestrator::simulate::{Drive, Setup, initialize, run};
+use orchestrator::trajectory::Trajectory;
+use orchestrator::variables::StartValue;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "fmusyn",
+    version,
+    about = "Simulate, linearize and design controllers for FMI 2.0 FMUs"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Model name, capabilities, variables by causality and the default experiment.
+    Info {
+        /// FMI 2.0 FMU file.
+        fmu: PathBuf,
+    },
+    /// Co-simulation, open loop or in closed loop with --controller.
+    Simulate {
+        /// FMI 2.0 Co-Simulation FMU file.
+        fmu: PathBuf,
+        #[command(flatten)]
+        experiment: ExperimentArgs,
+        /// Input signals: CSV with a "time" column and one column per FMU input, linearly interpolated.
+        #[arg(long)]
+        input: Option<PathBuf>,
+        /// Write the result as CSV ("time" first, quoted names).
+        #[arg(long)]
+        output: Option<PathBuf>,
+        /// Closed loop: controller file (TOML), u = Ki * integral(r - z) + Kx * y.
+        #[arg(long)]
+        controller: Option<PathBuf>,
+        /// Step reference on a regulated output, name=amplitude (overrides the controller file).
+        #[arg(long = "reference", value_name = "NAME=VALUE", num_args = 1..)]
+        references: Vec<StartValue>,
+        /// Write an SVG plot of the outputs (closed loop: of the regulated outputs).
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// Print the FMU's log messages (debug logging on).
+        #[arg(long)]
+        log: bool,
+    },
+    /// Linear model A, B, C, D at the initial operating point, through Model Exchange.
+    Linearize {
+        /// FMI 2.0 Model Exchange FMU file.
+        fmu: PathBuf,
+        /// Start values name=value applied before initialization.
+        #[arg(long = "start-values", value_name = "NAME=VALUE", num_args = 1..)]
+        start_values: Vec<StartValue>,
+        /// Print JSON instead of tables.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Plot columns of result CSV files, one panel per file, into an SVG.
+    Plot {
+        /// CSV files written by `fmusyn simulate`.
+        #[arg(required = true)]
+        csv: Vec<PathBuf>,
+        /// Output SVG file.
+        #[arg(long)]
+        output: PathBuf,
+        /// Columns to plot (default: all).
+        #[arg(long, value_delimiter = ',')]
+        columns: Vec<String>,
+        /// Factor applied to every value, e.g. 57.29577951308232 for rad to deg.
+        #[arg(long, default_value_t = 1.0)]
+        scale: f64,
+        /// Label of the vertical axis.
+        #[arg(long, default_value = "")]
+        y_label: String,
+    },
+}
+
+#[derive(clap::Args)]
+struct ExperimentArgs {
+    /// Start time, s.
+    #[arg(long, default_value_t = 0.0)]
+    start_time: f64,
+    /// Stop time, s (default: the FMU's default experiment).
+    #[arg(long)]
+    stop_time: Option<f64>,
+    /// Communication step, s (default: the FMU's default experiment).
+    #[arg(long)]
+    step: Option<f64>,
+    /// Start values name=value applied before initialization.
+    #[arg(long = "start-values", value_name = "NAME=VALUE", num_args = 1..)]
+    start_values: Vec<StartValue>,
+}
+
+impl ExperimentArgs {
+    fn setup(&self, md: &ModelDescription, fmu: &Path) -> Result<Setup> {
+        let de = &md.default_experiment;
+        let stop = self.stop_time.or(de.stop_time).ok_or_else(|| {
+            anyhow!(
+                "{}: no --stop-time given and no default experiment",
+                fmu.display()
+            )
+        })?;
+        let step = self
+            .step
+            .or(de.step_size)
+            .ok_or_else(|| anyhow!("{}: no --step given and no default step size", fmu.display()))?;
+        Ok(Setup {
+            start_time: self.start_time,
+            stop_time: stop,
+            step,
+            start_values: self.start_values.clone(),
+        })
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match dispatch(cli.command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            let chain: Vec<String> = e.chain().map(|c| c.to_string()).collect();
+            eprintln!("fmusyn: error: {}", chain.join(": "));
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn dispatch(command: Command) -> Result<()> {
+    match command {
+        Command::Info { fmu } => info(&fmu),
+        Command::Simulate {
+            fmu,
+            experiment,
+            input,
+            output,
+            controller,
+            references,
+            plot,
+            log,
+        } => simulate(
+            &fmu,
+            &experiment,
+            input.as_deref(),
+            output.as_deref(),
+            controller.as_deref(),
+            &references,
+            plot.as_deref(),
+            log,
+        ),
+        Command::Linearize {
+            fmu,
+            start_values,
+            json,
+        } => lin(&fmu, start_values, json),
+        Command::Plot {
+            csv,
+            output,
+            columns,
+            scale,
+            y_label,
+        } => plot_files(&csv, &output, &columns, scale, &y_label),
+    }
+}
+
+fn info(path: &Path) -> Result<()> {
+    let fmu = Fmu::open(path)?;
+    let md = fmu.description();
+    println!("Model       {}", md.model_name);
+    println!("File        {}", path.display());
+    println!(
+        "FMI         {}{}",
+        md.fmi_version,
+        md.generation_tool
+            .as_ref()
+            .map(|g| format!(", generated by {g}"))
+            .unwrap_or_default()
+    );
+    if let Some(d) = md.description.as_ref().filter(|d| !d.is_empty()) {
+        println!("About       {d}");
+    }
+    println!("GUID        {}", md.guid);
+    for (name, iface) in [
+        ("Co-Simulation", &md.co_simulation),
+        ("Model Exchange", &md.model_exchange),
+    ] {
+        if let Some(i) = iface {
+            let mut flags: Vec<&str> = i
+                .flags
+                .iter()
+                .filter(|(_, v)| **v)
+                .map(|(k, _)| k.as_str())
+                .collect();
+            flags.sort_unstable();
+            println!("{name:<15}{} [{}]", i.model_identifier, flags.join(", "));
+        }
+    }
+    println!(
+        "States      {} continuous, {} event indicators",
+        md.derivatives.len(),
+        md.number_of_event_indicators
+    );
+    let de = &md.default_experiment;
+    let show = |v: Option<f64>| v.map_or("-".to_owned(), |v| format!("{v} s"));
+    println!(
+        "Experiment  start {}, stop {}, step {}",
+        show(de.start_time),
+        show(de.stop_time),
+        show(de.step_size)
+    );
+    for causality in [
+        "parameter",
+        "input",
+        "output",
+        "calculatedParameter",
+        "independent",
+    ] {
+        let vars: Vec<&ScalarVariable> = md.by_causality(causality).collect();
+        if vars.is_empty() {
+            continue;
+        }
+        println!("\n{} ({}):", causality_title(causality), vars.len());
+        let width = vars.iter().map(|v| v.name.len()).max().unwrap_or(0);
+        for v in vars {
+            let range = match (v.min, v.max) {
+                (None, None) => String::new(),
+                (lo, hi) => format!(
+                    " [{}, {}]",
+                    lo.map_or("-inf".into(), |x| x.to_string()),
+                    hi.map_or("inf".into(), |x| x.to_string())
+                ),
+            };
+            println!(
+                "  {:<width$}  {:>12}  {:<8}{range}  {}",
+                v.name,
+                v.start.as_deref().unwrap_or(""),
+                v.unit.as_deref().unwrap_or(""),
+                v.description.as_deref().unwrap_or("")
+            );
+        }
+    }
+    Ok(())
+}
+
+fn causality_title(c: &str) -> &str {
+    match c {
+        "parameter" => "Parameters",
+        "input" => "Inputs",
+        "output" => "Outputs",
+        "calculatedParameter" => "Calculated parameters",
+        _ => "Independent",
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn simulate(
+    path: &Path,
+    experiment: &ExperimentArgs,
+    input: Option<&Path>,
+    output: Option<&Path>,
+    controller: Option<&Path>,
+    references: &[StartValue],
+    plot: Option<&Path>,
+    log: bool,
+) -> Result<()> {
+    let fmu = Fmu::open(path)?;
+    let md = fmu.description();
+    let setup = experiment.setup(md, path)?;
+    let input = input
+        .map(Trajectory::read_csv)
+        .transpose()
+        .map_err(|e| anyhow!(e))?;
+    let controller = match controller {
+        Some(c) => {
+            let mut ctrl = IntegralController::load(c).map_err(|e| anyhow!(e))?;
+            for r in references {
+                let v: f64 = r
+                    .value
+                    .parse()
+                    .map_err(|_| anyhow!("reference {} = \"{}\" is not a number", r.name, r.value))?;
+                ctrl.set_reference(&r.name, v)
+                    .map_err(|e| anyhow!("{}: {e}", c.display()))?;
+            }
+            Some(ctrl)
+        }
+        None if !references.is_empty() => bail!("--reference needs --controller"),
+        None => None,
+    };
+    let mut inst = fmu.instantiate(Kind::CoSimulation, "fmusyn")?;
+    if log {
+        inst.echo_log(true);
+        inst.set_debug_logging(true)?;
+    }
+    initialize(&mut inst, md, &setup, true)?;
+    let drive = Drive {
+        input: input.as_ref(),
+        controller: controller.as_ref(),
+    };
+    let (traj, failure) = match run(&mut inst, md, &setup, &drive) {
+        Ok(t) => (t, None),
+        Err(f) => (f.partial, Some(f.error)),
+    };
+    if let Some(out) = output {
+        traj.write_csv(out).map_err(|e| anyhow!(e))?;
+    }
+    if let Some(p) = plot {
+        let columns = match &controller {
+            Some(c) => c.regulated.clone(),
+            None => orchestrator::simulate::output_names(md),
+        };
+        let title = format!("{} ({})", md.model_name, path.display());
+        write_svg(p, &[panel(&traj, &columns, 1.0, &title, "")?], "time (s)").map_err(|e| anyhow!(e))?;
+    }
+    if let Some(e) = failure {
+        let kept = match (output, traj.time.last()) {
+            (Some(out), Some(t)) => format!(" (results up to t = {t} written to {})", out.display()),
+            _ => String::new(),
+        };
+        bail!("{e}{kept}");
+    }
+    if output.is_none() {
+        print!("{}", csv_text(&traj));
+    }
+    Ok(())
+}
+
+fn csv_text(traj: &Trajectory) -> String {
+    let mut s = String::from("\"time\"");
+    for n in &traj.names {
+        s.push_str(&format!(",\"{n}\""));
+    }
+    s.push('\n');
+    for i in 0..traj.len() {
+        s.push_str(&format!("{:?}", traj.time[i]));
+        for v in traj.row(i) {
+            s.push_str(&format!(",{v:?}"));
+        }
+        s.push('\n');
+    }
+    s
+}
+
+fn panel(traj: &Trajectory, columns: &[String], scale: f64, title: &str, y_label: &str) -> Result<Panel> {
+    let lines = columns
+        .iter()
+        .map(|c| {
+            let j = traj
+                .index(c)
+                .ok_or_else(|| anyhow!("no column '{c}' (columns: {})", traj.names.join(", ")))?;
+            Ok((
+                c.clone(),
+                traj.time
+                    .iter()
+                    .copied()
+                    .zip(traj.column(j).map(|v| v * scale))
+                    .collect(),
+            ))
+        })
+        .collect::<Result<_>>()?;
+    Ok(Panel {
+        title: title.to_owned(),
+        y_label: y_label.to_owned(),
+        lines,
+    })
+}
+
+fn lin(path: &Path, start_values: Vec<StartValue>, json: bool) -> Result<()> {
+    let fmu = Fmu::open(path)?;
+    let setup = Setup {
+        start_time: 0.0,
+        stop_time: 1.0,
+        step: 1.0,
+        start_values,
+    };
+    let l = linearize(&fmu, &setup)?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&l.to_json())?);
+        return Ok(());
+    }
+    let table = |name: &str, m: &nalgebra::DMatrix<f64>, rows: &[String], cols: &[String]| {
+        println!(
+            "{name} ({} x {}), rows {}, columns {}",
+            m.nrows(),
+            m.ncols(),
+            rows.join(" "),
+            cols.join(" ")
+        );
+        for r in m.row_iter() {
+            let cells: Vec<String> = r.iter().map(|v| format!("{v:>13.6e}")).collect();
+            println!("  {}", cells.join(" "));
+        }
+    };
+    println!("Operating point: x0 = {:?}, u0 = {:?}", l.x0, l.u0);
+    table("A", &l.a, &l.states, &l.states);
+    table("B", &l.b, &l.states, &l.inputs);
+    table("C", &l.c, &l.outputs, &l.states);
+    table("D", &l.d, &l.outputs, &l.inputs);
+    Ok(())
+}
+
+fn plot_files(files: &[PathBuf], output: &Path, columns: &[String], scale: f64, y_label: &str) -> Result<()> {
+    let panels = files
+        .iter()
+        .map(|f| {
+            let traj = Trajectory::read_csv(f).map_err(|e| anyhow!(e))?;
+            let cols = if columns.is_empty() {
+                traj.names.clone()
+            } else {
+                columns.to_vec()
+            };
+            let title = f
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            panel(&traj, &cols, scale, &title, y_label).with_context(|| f.display().to_string())
+        })
+        .collect::<Result<Vec<_>>>()?;
+    write_svg(output, &panels, "time (s)").map_err(|e| anyhow!(e))
+}

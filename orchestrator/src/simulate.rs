@@ -1,0 +1,232 @@
+//! Co-simulation of one FMU on a fixed communication grid, open loop or in closed loop
+//! with an [`IntegralController`].
+
+use crate::controller::IntegralController;
+use crate::fmu::{FmuError, Instance, ModelDescription};
+use crate::trajectory::Trajectory;
+use crate::variables::{StartValue, apply_start_values, real_vr, real_vrs};
+use nalgebra::DVector;
+
+/// Time grid and initialization of one simulation.
+#[derive(Clone, Debug)]
+pub struct Setup {
+    pub start_time: f64,
+    pub stop_time: f64,
+    /// Communication step, s.
+    pub step: f64,
+    pub start_values: Vec<StartValue>,
+}
+
+impl Setup {
+    /// The communication points: `start + k * step`, the last one clipped to `stop`.
+    pub fn grid(&self) -> Result<Vec<f64>, String> {
+        let (t0, t1, h) = (self.start_time, self.stop_time, self.step);
+        if !(h > 0.0 && h.is_finite()) {
+            return Err(format!("the step size must be positive, not {h}"));
+        }
+        if !(t1 > t0 && t0.is_finite() && t1.is_finite()) {
+            return Err(format!(
+                "the stop time {t1} must be finite and after the start time {t0}"
+            ));
+        }
+        let n = ((t1 - t0) / h * (1.0 - 1e-12)).ceil() as usize;
+        if n > 100_000_000 {
+            return Err(format!("{n} communication steps are too many"));
+        }
+        let mut grid: Vec<f64> = (0..=n).map(|k| t0 + k as f64 * h).collect();
+        grid[n] = t1;
+        Ok(grid)
+    }
+}
+
+/// A simulation that failed part way: the samples computed so far and the reason.
+#[derive(Debug)]
+pub struct Failure {
+    pub partial: Trajectory,
+    pub error: FmuError,
+}
+
+/// Initializes `inst` (reset first, so that instances can be reused) with start values.
+pub fn initialize(
+    inst: &mut Instance,
+    md: &ModelDescription,
+    setup: &Setup,
+    fresh: bool,
+) -> Result<(), FmuError> {
+    if !fresh {
+        inst.reset()?;
+    }
+    apply_start_values(inst, md, &setup.start_values)?;
+    inst.setup_experiment(setup.start_time, Some(setup.stop_time))?;
+    inst.enter_initialization_mode()?;
+    inst.exit_initialization_mode()
+}
+
+/// Names of the outputs, in model-description order.
+pub fn output_names(md: &ModelDescription) -> Vec<String> {
+    let structure: Vec<String> = md
+        .outputs
+        .iter()
+        .filter_map(|&i| md.variables.get(i))
+        .map(|v| v.name.clone())
+        .collect();
+    if structure.is_empty() {
+        md.by_causality("output").map(|v| v.name.clone()).collect()
+    } else {
+        structure
+    }
+}
+
+/// What drives the FMU inputs besides the controller.
+pub struct Drive<'a> {
+    /// Input signals by column name (FMU input names), interpolated at each point.
+    pub input: Option<&'a Trajectory>,
+    pub controller: Option<&'a IntegralController>,
+}
+
+/// Simulates an initialized instance from `setup.start_time` to `setup.stop_time`.
+///
+/// Recorded columns: the FMU outputs, then (closed loop) the controls applied from each
+/// point on and the references, named `ref(z)`. The row at `t_k` holds the outputs at
+/// `t_k` and the inputs applied over `[t_k, t_k+1)`.
+pub fn run(
+    inst: &mut Instance,
+    md: &ModelDescription,
+    setup: &Setup,
+    drive: &Drive,
+) -> Result<Trajectory, Box<Failure>> {
+    let grid = match setup.grid() {
+        Ok(g) => g,
+        Err(reason) => {
+            return Err(Box::new(Failure {
+                partial: Trajectory::default(),
+                error: FmuError::Variable {
+                    fmu: inst.label().to_owned(),
+                    reason,
+                },
+            }));
+        }
+    };
+    let outputs = output_names(md);
+    let mut names = outputs.clone();
+    if let Some(c) = drive.controller {
+        names.extend(c.controls.iter().cloned());
+        names.extend(c.regulated.iter().map(|z| format!("ref({z})")));
+    }
+    let mut traj = Trajectory::new(names);
+    match run_into(inst, md, &grid, drive, &outputs, &mut traj) {
+        Ok(()) => Ok(traj),
+        Err(error) => Err(Box::new(Failure { partial: traj, error })),
+    }
+}
+
+fn run_into(
+    inst: &mut Instance,
+    md: &ModelDescription,
+    grid: &[f64],
+    drive: &Drive,
+    outputs: &[String],
+    traj: &mut Trajectory,
+) -> Result<(), FmuError> {
+    let fmu = inst.label().to_owned();
+    let out_vrs = real_vrs(md, &fmu, outputs)?;
+    let input_cols: Vec<(usize, u32)> = match drive.input {
+        Some(input) => input
+            .names
+            .iter()
+            .enumerate()
+            .map(|(j, name)| {
+                let var = md.variable(name);
+                if var.is_none_or(|v| v.causality != "input") {
+                    return Err(FmuError::Variable {
+                        fmu: fmu.clone(),
+                        reason: format!("input file column '{name}' is not an input of the FMU"),
+                    });
+                }
+                Ok((j, real_vr(md, &fmu, name)?))
+            })
+            .collect::<Result<_, _>>()?,
+        None => Vec::new(),
+    };
+    let loop_vrs = match drive.controller {
+        Some(c) => Some((
+            real_vrs(md, &fmu, &c.controls)?,
+            real_vrs(md, &fmu, &c.regulated)?,
+            real_vrs(md, &fmu, &c.measured)?,
+        )),
+        None => None,
+    };
+    let mut y_out = vec![0.0; out_vrs.len()];
+    let mut row = Vec::with_capacity(traj.names.len());
+    let mut xi = drive.controller.map(|c| DVector::zeros(c.regulated.len()));
+    let (mut z, mut y) = match drive.controller {
+        Some(c) => (vec![0.0; c.regulated.len()], vec![0.0; c.measured.len()]),
+        None => (Vec::new(), Vec::new()),
+    };
+    let mut in_vals = vec![0.0; input_cols.len()];
+    let in_vrs: Vec<u32> = input_cols.iter().map(|&(_, vr)| vr).collect();
+    for (k, &t) in grid.iter().enumerate() {
+        inst.set_communication_point(t);
+        if let Some(input) = drive.input {
+            for (v, &(j, _)) in in_vals.iter_mut().zip(&input_cols) {
+                *v = input.interpolate(j, t);
+            }
+            inst.set_real(&in_vrs, &in_vals)?;
+        }
+        inst.get_real(&out_vrs, &mut y_out)?;
+        if let Some(i) = y_out.iter().position(|v| !v.is_finite()) {
+            return Err(FmuError::NonFinite {
+                fmu,
+                variable: outputs[i].clone(),
+                value: y_out[i],
+                time: t,
+            });
+        }
+        row.clear();
+        row.extend_from_slice(&y_out);
+        if let (Some(c), Some((u_vrs, z_vrs, y_vrs)), Some(xi)) = (drive.controller, &loop_vrs, &mut xi) {
+            inst.get_real(z_vrs, &mut z)?;
+            inst.get_real(y_vrs, &mut y)?;
+            let u = c.control(xi, &DVector::from_column_slice(&y));
+            inst.set_real(u_vrs, u.as_slice())?;
+            row.extend_from_slice(u.as_slice());
+            row.extend_from_slice(c.reference.as_slice());
+            if let Some(&next) = grid.get(k + 1) {
+                for ((x, r), zi) in xi.iter_mut().zip(c.reference.iter()).zip(&z) {
+                    *x += (next - t) * (r - zi);
+                }
+            }
+        }
+        traj.push(t, &row);
+        if let Some(&next) = grid.get(k + 1) {
+            inst.do_step(next - t)?;
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grid_ends_exactly_at_stop() {
+        let s = Setup {
+            start_time: 0.0,
+            stop_time: 1.0,
+            step: 0.1,
+            start_values: vec![],
+        };
+        let g = s.grid().unwrap();
+        assert_eq!(g.len(), 11);
+        assert_eq!(g[3], 3.0 * 0.1);
+        assert_eq!(*g.last().unwrap(), 1.0);
+        let s = Setup { stop_time: 1.05, ..s };
+        assert_eq!(s.grid().unwrap().len(), 12);
+        let bad = Setup {
+            step: 0.0,
+            ..s.clone()
+        };
+        assert!(bad.grid().is_err());
+    }
+}

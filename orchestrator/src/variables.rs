@@ -1,0 +1,101 @@
+//! Looking FMU variables up by name and applying start values.
+
+use crate::fmu::{FmuError, Instance, ModelDescription, VarType};
+
+/// Value reference of the Real variable `name`.
+pub fn real_vr(md: &ModelDescription, fmu: &str, name: &str) -> Result<u32, FmuError> {
+    match md.variable(name) {
+        Some(v) if v.var_type == VarType::Real => Ok(v.value_reference),
+        Some(v) => Err(FmuError::Variable {
+            fmu: fmu.to_owned(),
+            reason: format!(
+                "'{name}' is of type {:?}; a Real variable is needed here",
+                v.var_type
+            ),
+        }),
+        None => Err(FmuError::Variable {
+            fmu: fmu.to_owned(),
+            reason: format!("no variable named '{name}'"),
+        }),
+    }
+}
+
+/// Value references of several Real variables.
+pub fn real_vrs(md: &ModelDescription, fmu: &str, names: &[String]) -> Result<Vec<u32>, FmuError> {
+    names.iter().map(|n| real_vr(md, fmu, n)).collect()
+}
+
+/// A `name=value` start value, as given on the command line or in a file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StartValue {
+    pub name: String,
+    pub value: String,
+}
+
+impl std::str::FromStr for StartValue {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let (name, value) = s
+            .split_once('=')
+            .ok_or_else(|| format!("start value \"{s}\" is not of the form name=value"))?;
+        Ok(StartValue {
+            name: name.trim().to_owned(),
+            value: value.trim().to_owned(),
+        })
+    }
+}
+
+/// Sets start values before initialization, each according to its variable's type.
+pub fn apply_start_values(
+    inst: &mut Instance,
+    md: &ModelDescription,
+    values: &[StartValue],
+) -> Result<(), FmuError> {
+    let fmu = inst.label().to_owned();
+    for sv in values {
+        let var = md.variable(&sv.name).ok_or_else(|| FmuError::Variable {
+            fmu: fmu.clone(),
+            reason: format!("no variable named '{}'", sv.name),
+        })?;
+        if !matches!(var.causality.as_str(), "parameter" | "input") && var.initial.as_deref() != Some("exact")
+        {
+            return Err(FmuError::Variable {
+                fmu: fmu.clone(),
+                reason: format!(
+                    "'{}' is a {} variable; only parameters, inputs and exact initial values can be set",
+                    sv.name, var.causality
+                ),
+            });
+        }
+        let bad = |kind: &str| FmuError::Variable {
+            fmu: fmu.clone(),
+            reason: format!("start value '{}' = \"{}\" is not {kind}", sv.name, sv.value),
+        };
+        let vr = [var.value_reference];
+        match var.var_type {
+            VarType::Real => {
+                let v: f64 = sv.value.parse().map_err(|_| bad("a number"))?;
+                inst.set_real(&vr, &[v])?;
+            }
+            VarType::Integer | VarType::Enumeration => {
+                let v: i32 = sv.value.parse().map_err(|_| bad("an integer"))?;
+                inst.set_integer(&vr, &[v])?;
+            }
+            VarType::Boolean => {
+                let v = match sv.value.as_str() {
+                    "true" | "1" => true,
+                    "false" | "0" => false,
+                    _ => return Err(bad("a boolean (true, false, 1, 0)")),
+                };
+                inst.set_boolean(&vr, &[v])?;
+            }
+            VarType::String => {
+                return Err(FmuError::Variable {
+                    fmu,
+                    reason: format!("'{}' is a String; String start values are not supported", sv.name),
+                });
+            }
+        }
+    }
+    Ok(())
+}

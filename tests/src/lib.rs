@@ -1,0 +1,107 @@
+//! Helpers for the end-to-end tests: building the FMUs and the `fmusyn` binary once per
+//! test process, compiling the C test FMU, and finding FMPy.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::OnceLock;
+use tempfile::TempDir;
+
+/// The workspace root.
+pub fn workspace() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("tests/ is in the workspace")
+        .to_path_buf()
+}
+
+fn target() -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| workspace().join("target"))
+}
+
+/// Builds (if stale) the release `fmusyn` binary and every plant FMU, once per process.
+pub fn ensure_built() {
+    static BUILT: OnceLock<()> = OnceLock::new();
+    BUILT.get_or_init(|| {
+        let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+        for args in [
+            &[
+                "build",
+                "--release",
+                "--quiet",
+                "-p",
+                "orchestrator",
+                "--bin",
+                "fmusyn",
+            ][..],
+            &["run", "--release", "--quiet", "-p", "fmu-pack"][..],
+        ] {
+            let status = Command::new(&cargo)
+                .current_dir(workspace())
+                .args(args)
+                .status()
+                .expect("cargo runs");
+            assert!(status.success(), "cargo {} failed", args.join(" "));
+        }
+    });
+}
+
+/// Path of a built plant FMU, e.g. `fmu("Launcher")`.
+pub fn fmu(name: &str) -> PathBuf {
+    ensure_built();
+    target().join("fmu").join(format!("{name}.fmu"))
+}
+
+/// Runs the `fmusyn` binary in `dir`.
+pub fn fmusyn(dir: &Path, args: &[&str]) -> Output {
+    ensure_built();
+    Command::new(target().join("release").join("fmusyn"))
+        .current_dir(dir)
+        .args(args)
+        .output()
+        .expect("fmusyn runs")
+}
+
+/// The Python interpreter with FMPy: `$FMUSYN_PYTHON`, else the workspace's `.venv`.
+pub fn python() -> PathBuf {
+    let p = std::env::var_os("FMUSYN_PYTHON")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| workspace().join(".venv").join("bin").join("python"));
+    assert!(
+        p.exists(),
+        "{} not found: create it with `python3 -m venv .venv && .venv/bin/pip install fmpy` (scripts/test.sh does)",
+        p.display()
+    );
+    p
+}
+
+/// Compiles the C test FMU `tests/c/lag.c` with preprocessor `defines` and packages it
+/// with `tests/c/lag.xml`. The FMU lives in the returned directory.
+pub fn lag_fmu(defines: &[&str]) -> (TempDir, PathBuf) {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let c = workspace().join("tests/c");
+    let so = dir.path().join("lag.so");
+    let mut cc = Command::new(std::env::var_os("CC").unwrap_or_else(|| "cc".into()));
+    cc.args([
+        "-shared",
+        "-fPIC",
+        "-O2",
+        "-fvisibility=hidden",
+        "-Wall",
+        "-Werror",
+        "-o",
+    ])
+    .arg(&so)
+    .arg(c.join("lag.c"))
+    .arg("-lm");
+    for d in defines {
+        cc.arg(format!("-D{d}"));
+    }
+    let status = cc.status().expect("the C compiler runs");
+    assert!(status.success(), "compiling lag.c failed");
+    let xml = std::fs::read_to_string(c.join("lag.xml")).expect("lag.xml");
+    let fmu = dir.path().join("Lag.fmu");
+    fmu_pack::write_fmu(&fmu, &xml, &so, "lag").expect("zip the FMU");
+    (dir, fmu)
+}
