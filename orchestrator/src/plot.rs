@@ -69,7 +69,7 @@ pub fn write_svg(path: &Path, panels: &[Panel], x_label: &str) -> Result<(), Str
             .configure_series_labels()
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
+            .position(SeriesLabelPosition::UpperLeft)
             .draw()
             .map_err(|e| err(&e))?;
     }

@@ -155,10 +155,15 @@ impl<M: Model> Instance<M> {
 
     /// `fmi2GetReal`.
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> CallResult {
+        let t = table::<M>();
+        let mut derived = false;
         for &vr in vrs {
-            Self::check_vr(vr)?;
+            derived |= t.is_derived(Self::check_vr(vr)?);
         }
-        self.refresh()?;
+        // States are current after every step; only derivatives and other outputs lag.
+        if derived || self.initializing() || self.s.model.is_none() {
+            self.refresh()?;
+        }
         for (o, &vr) in out.iter_mut().zip(vrs) {
             *o = self.s.values[vr as usize];
         }

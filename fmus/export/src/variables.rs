@@ -183,6 +183,13 @@ impl ModelTable {
         self.variables.iter().map(|v| v.start.unwrap_or(0.0)).collect()
     }
 
+    /// Whether the value of `vr` is computed from the state (a derivative, or an output that
+    /// is not a state), as opposed to being set or being a state.
+    pub fn is_derived(&self, vr: usize) -> bool {
+        let v = &self.variables[vr];
+        v.derivative_of.is_some() || (v.causality == Causality::Output && !self.states.contains(&vr))
+    }
+
     /// Value references of the outputs, in table order.
     pub fn outputs(&self) -> impl Iterator<Item = usize> + '_ {
         self.variables

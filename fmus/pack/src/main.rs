@@ -6,7 +6,12 @@ use std::path::PathBuf;
 use std::process::{Command, ExitCode};
 
 fn main() -> ExitCode {
-    let workspace = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let manifest = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let workspace = manifest
+        .ancestors()
+        .nth(2)
+        .expect("fmus/pack is two levels below the workspace")
+        .to_path_buf();
     let target = std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| workspace.join("target"));
@@ -38,7 +43,7 @@ fn main() -> ExitCode {
             eprintln!("fmu-pack: cannot write {}: {e}", fmu.display());
             return ExitCode::FAILURE;
         }
-        println!("{}", fmu.display());
+        println!("{}", fmu.strip_prefix(&workspace).unwrap_or(&fmu).display());
     }
     ExitCode::SUCCESS
 }

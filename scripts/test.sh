@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# Runs every test of the workspace. Installs what the tests need when it is missing:
+# FMPy in .venv (conformance tests) and libclang (bindgen, for the rust-fmi importer).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+if ! ldconfig -p | grep -q 'libclang\(-[0-9.]*\)\?\.so '; then
+    if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
+        apt-get update -qq
+        DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libclang-dev >/dev/null
+    else
+        echo "scripts/test.sh: libclang is missing; install libclang-dev (needed by the rust-fmi test importer)" >&2
+        exit 1
+    fi
+fi
+if ! .venv/bin/python -c "import fmpy" 2>/dev/null; then
+    python3 -m venv .venv
+    .venv/bin/pip install --quiet fmpy
+fi
+export FMUSYN_PYTHON="$PWD/.venv/bin/python"
+
+cargo run --release --quiet -p fmu-pack >/dev/null
+cargo test --workspace --release

@@ -1,0 +1,132 @@
+//! The launcher plant in closed loop with the published controller (26) of seed 002, and
+//! the runner's reuse and threading guarantees on it.
+
+use fmusyn_tests::{fmu, workspace};
+use orchestrator::controller::IntegralController;
+use orchestrator::fmu::{Fmu, Kind};
+use orchestrator::simulate::{Drive, Setup, initialize, run};
+use orchestrator::trajectory::Trajectory;
+
+const DEG: f64 = std::f64::consts::PI / 180.0;
+const ANGLES: [&str; 3] = ["theta", "psi", "phi"];
+
+fn setup() -> Setup {
+    Setup {
+        start_time: 0.0,
+        stop_time: 5.0,
+        step: 0.01,
+        start_values: vec![],
+    }
+}
+
+fn step_response(
+    fmu: &Fmu,
+    channel: &str,
+    fresh_instance: Option<&mut orchestrator::fmu::Instance>,
+) -> Trajectory {
+    let mut ctrl =
+        IntegralController::load(&workspace().join("models/launcher/problems/controller26.toml")).unwrap();
+    for z in ANGLES {
+        ctrl.set_reference(z, if z == channel { DEG } else { 0.0 })
+            .unwrap();
+    }
+    let mut own;
+    let (inst, fresh) = match fresh_instance {
+        Some(i) => (i, false),
+        None => {
+            own = fmu.instantiate(Kind::CoSimulation, channel).unwrap();
+            (&mut own, true)
+        }
+    };
+    initialize(inst, fmu.description(), &setup(), fresh).unwrap();
+    run(
+        inst,
+        fmu.description(),
+        &setup(),
+        &Drive {
+            input: None,
+            controller: Some(&ctrl),
+        },
+    )
+    .unwrap()
+}
+
+/// Seed 002, section 4.1, checked as the foundation issue states it: each one-degree step
+/// settles within 2% before t = 5 s, and the two other angles stay below 2% of the step.
+#[test]
+fn controller_26_tracks_and_decouples_every_angle() {
+    let fmu = Fmu::open(fmu("Launcher")).unwrap();
+    for channel in ANGLES {
+        let t = step_response(&fmu, channel, None);
+        let j = t.index(channel).unwrap();
+        let last_outside = t
+            .time
+            .iter()
+            .zip(t.column(j))
+            .filter(|(_, z)| (z - DEG).abs() > 0.02 * DEG)
+            .map(|(t, _)| *t)
+            .fold(0.0, f64::max);
+        assert!(
+            last_outside < 5.0 - 0.01,
+            "{channel}: outside the 2% band until t = {last_outside}"
+        );
+        let overshoot = t.column(j).fold(f64::MIN, f64::max) / DEG - 1.0;
+        let mut report = format!(
+            "{channel} step: within 2% from t = {last_outside:.2} s, overshoot {:.1}%",
+            100.0 * overshoot
+        );
+        for other in ANGLES.iter().filter(|z| **z != channel) {
+            let peak = t
+                .column(t.index(other).unwrap())
+                .map(f64::abs)
+                .fold(0.0, f64::max);
+            assert!(
+                peak < 0.02 * DEG,
+                "{channel} step: |{other}| reaches {:.3}% of the step",
+                100.0 * peak / DEG
+            );
+            report += &format!(", peak |{other}| {:.2}%", 100.0 * peak / DEG);
+        }
+        eprintln!("{report}");
+    }
+}
+
+#[test]
+fn a_reset_instance_reproduces_a_fresh_one_bit_for_bit() {
+    let fmu = Fmu::open(fmu("Launcher")).unwrap();
+    let fresh = step_response(&fmu, "psi", None);
+    let mut inst = fmu.instantiate(Kind::CoSimulation, "reused").unwrap();
+    let _ = step_response(&fmu, "theta", Some(&mut inst));
+    let reused = step_response(&fmu, "psi", Some(&mut inst));
+    assert_eq!(fresh, reused);
+}
+
+#[test]
+fn instances_on_other_threads_give_the_same_bits() {
+    let fmu = Fmu::open(fmu("Launcher")).unwrap();
+    let serial: Vec<Trajectory> = ANGLES.iter().map(|c| step_response(&fmu, c, None)).collect();
+    let parallel: Vec<Trajectory> = std::thread::scope(|s| {
+        let handles: Vec<_> = ANGLES
+            .iter()
+            .map(|c| s.spawn(|| step_response(&fmu, c, None)))
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    assert_eq!(serial, parallel);
+}
+
+#[test]
+fn instances_move_between_threads() {
+    let fmu = Fmu::open(fmu("Launcher")).unwrap();
+    let mut inst = fmu.instantiate(Kind::CoSimulation, "mover").unwrap();
+    let a = step_response(&fmu, "phi", Some(&mut inst));
+    let (b, _inst) = std::thread::scope(|s| {
+        s.spawn(move || {
+            let b = step_response(&fmu, "phi", Some(&mut inst));
+            (b, inst)
+        })
+        .join()
+        .unwrap()
+    });
+    assert_eq!(a, b);
+}

@@ -1,0 +1,68 @@
+//! Our FMUs in an independent importer: the `fmi` crate (rust-fmi) loads, initializes and
+//! steps the launcher FMU, and gets the same numbers as fmusyn.
+
+use fmi::fmi2::import::Fmi2Import;
+use fmi::fmi2::instance::{CoSimulation, Common};
+use fmi::traits::FmiImport;
+use fmusyn_tests::fmu;
+use orchestrator::fmu::{Fmu, Kind};
+use orchestrator::simulate::{Drive, Setup, initialize, run};
+use orchestrator::variables::StartValue;
+
+#[test]
+fn rust_fmi_steps_the_launcher_like_fmusyn() {
+    let path = fmu("Launcher");
+    let import: Fmi2Import = fmi::import::from_path(&path).expect("rust-fmi loads the FMU");
+    assert_eq!(import.model_description().fmi_version, "2.0");
+    let md = Fmu::open(&path).unwrap();
+    let vr = |name: &str| md.description().variable(name).unwrap().value_reference;
+
+    let mut cs = import
+        .instantiate_cs("rust-fmi", false, true)
+        .expect("instantiate");
+    assert_eq!(Common::get_version(&cs), "2.0");
+    cs.set_real(&[vr("theta0"), vr("q0")], &[0.05, 0.01]).unwrap();
+    cs.setup_experiment(None, 0.0, None).unwrap();
+    Common::enter_initialization_mode(&mut cs).unwrap();
+    Common::exit_initialization_mode(&mut cs).unwrap();
+    let h = 0.01;
+    // The communication points of fmusyn and FMPy: t_k = k h, steps t_k+1 - t_k.
+    for k in 0..200 {
+        let (t, next) = (k as f64 * h, (k + 1) as f64 * h);
+        cs.do_step(t, next - t, true).unwrap();
+    }
+    let mut theirs = [0.0; 2];
+    cs.get_real(&[vr("theta"), vr("w")], &mut theirs).unwrap();
+
+    let setup = Setup {
+        start_time: 0.0,
+        stop_time: 2.0,
+        step: h,
+        start_values: ["theta0=0.05", "q0=0.01"]
+            .iter()
+            .map(|s| s.parse::<StartValue>().unwrap())
+            .collect(),
+    };
+    let mut inst = md.instantiate(Kind::CoSimulation, "fmusyn").unwrap();
+    initialize(&mut inst, md.description(), &setup, true).unwrap();
+    let traj = run(
+        &mut inst,
+        md.description(),
+        &setup,
+        &Drive {
+            input: None,
+            controller: None,
+        },
+    )
+    .unwrap();
+    let last = traj.len() - 1;
+    let ours = [
+        traj.row(last)[traj.index("theta").unwrap()],
+        traj.row(last)[traj.index("w").unwrap()],
+    ];
+    assert_eq!(
+        theirs, ours,
+        "rust-fmi and fmusyn step the same FMU to the same bits"
+    );
+    assert!((ours[0] - 0.05).abs() > 1e-3, "the state moved");
+}
