@@ -245,11 +245,17 @@ impl<M: Model> Instance<M> {
                 self.s.x[i], self.s.time
             ));
         }
-        for (i, &vr) in tab.states.iter().enumerate() {
-            self.s.values[vr] = self.s.x[i];
-        }
+        self.store_states();
         self.stale = true;
         Ok(Status::Ok)
+    }
+
+    /// Copies the state vector into the state variables, which `get_real` serves without
+    /// a refresh.
+    fn store_states(&mut self) {
+        for (i, &vr) in table::<M>().states.iter().enumerate() {
+            self.s.values[vr] = self.s.x[i];
+        }
     }
 
     /// `fmi2SetTime` (Model Exchange).
@@ -269,6 +275,7 @@ impl<M: Model> Instance<M> {
             return Err(format!("state {i} is NaN"));
         }
         self.s.x.copy_from_slice(x);
+        self.store_states();
         self.stale = true;
         Ok(Status::Ok)
     }

@@ -275,6 +275,7 @@ fn model_exchange_gives_derivatives_of_set_states() {
         let mut dx = [0.0];
         assert_eq!(fmi2GetDerivatives(c, dx.as_mut_ptr(), 1), Status::Ok);
         assert_eq!(dx[0], -2.0 + 0.5);
+        assert_eq!(get(c, X), 2.0, "the output follows the state that was set");
         assert_eq!(fmi2GetDerivatives(c, dx.as_mut_ptr(), 2), Status::Error);
         assert!(last_log().contains("1 continuous states, not 2"));
         fmi2Reset(c);
