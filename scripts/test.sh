@@ -19,5 +19,4 @@ if ! .venv/bin/python -c "import fmpy" 2>/dev/null; then
 fi
 export FMUSYN_PYTHON="$PWD/.venv/bin/python"
 
-cargo run --release --quiet -p fmu-pack >/dev/null
 cargo test --workspace --release

@@ -14,10 +14,13 @@ pub fn workspace() -> PathBuf {
         .to_path_buf()
 }
 
+/// Where the tests build the FMUs and `fmusyn`: a target directory of their own, so
+/// that the nested cargo runs never rewrite artifacts of the `cargo test` that runs them.
 fn target() -> PathBuf {
     std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| workspace().join("target"))
+        .join("e2e")
 }
 
 /// Builds (if stale) the release `fmusyn` binary and every plant FMU, once per process.
@@ -39,7 +42,9 @@ pub fn ensure_built() {
         ] {
             let status = Command::new(&cargo)
                 .current_dir(workspace())
+                .env("CARGO_TARGET_DIR", target())
                 .args(args)
+                .stdout(std::process::Stdio::null())
                 .status()
                 .expect("cargo runs");
             assert!(status.success(), "cargo {} failed", args.join(" "));
