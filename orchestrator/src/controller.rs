@@ -38,8 +38,6 @@ pub struct IntegralController {
     pub measured: Vec<String>,
     pub ki: DMatrix<f64>,
     pub kx: DMatrix<f64>,
-    /// Step amplitude per regulated output.
-    pub reference: DVector<f64>,
 }
 
 fn matrix(rows: &[Vec<f64>], nrows: usize, ncols: usize, what: &str) -> Result<DMatrix<f64>, String> {
@@ -64,44 +62,38 @@ impl IntegralController {
         }
         let ki = matrix(&f.ki, nu, nz, "ki")?;
         let kx = matrix(&f.kx, nu, ny, "kx")?;
-        let mut reference = DVector::zeros(nz);
-        for (name, value) in &f.reference {
-            let i = f.regulated.iter().position(|z| z == name).ok_or_else(|| {
-                format!(
-                    "reference '{name}' is not a regulated output ({})",
-                    f.regulated.join(", ")
-                )
-            })?;
-            reference[i] = *value;
-        }
         Ok(IntegralController {
             controls: f.controls,
             regulated: f.regulated,
             measured: f.measured,
             ki,
             kx,
-            reference,
         })
     }
 
-    /// Reads and checks a controller file.
-    pub fn load(path: &Path) -> Result<Self, String> {
+    /// Reads a controller file and returns the controller with its step references.
+    pub fn load(path: &Path) -> Result<(Self, Vec<f64>), String> {
         let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
         let file: ControllerFile =
             toml::from_str(&text).map_err(|e| format!("{}: {}", path.display(), one_line(&e.to_string())))?;
-        Self::from_file(file).map_err(|e| format!("{}: {e}", path.display()))
+        let steps = file.reference.clone();
+        let c = Self::from_file(file).map_err(|e| format!("{}: {e}", path.display()))?;
+        let mut r = vec![0.0; c.regulated.len()];
+        for (name, value) in steps {
+            r[c.regulated_index(&name)
+                .map_err(|e| format!("{}: {e}", path.display()))?] = value;
+        }
+        Ok((c, r))
     }
 
-    /// Sets the step amplitude of regulated output `name`.
-    pub fn set_reference(&mut self, name: &str, value: f64) -> Result<(), String> {
-        let i = self.regulated.iter().position(|z| z == name).ok_or_else(|| {
+    /// The index of regulated output `name`.
+    pub fn regulated_index(&self, name: &str) -> Result<usize, String> {
+        self.regulated.iter().position(|z| z == name).ok_or_else(|| {
             format!(
                 "reference '{name}' is not a regulated output ({})",
                 self.regulated.join(", ")
             )
-        })?;
-        self.reference[i] = value;
-        Ok(())
+        })
     }
 
     /// The control `u = Ki xi + Kx y`.
@@ -147,10 +139,13 @@ mod tests {
 
     #[test]
     fn control_law() {
-        let c = IntegralController::from_file(file()).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("c.toml");
+        std::fs::write(&path, "controls = [\"u\"]\nregulated = [\"z\"]\nmeasured = [\"y1\", \"y2\"]\nki = [[2.0]]\nkx = [[-1.0, 0.5]]\nreference = { z = 3.0 }\n").unwrap();
+        let (c, r) = IntegralController::load(&path).unwrap();
         let u = c.control(&DVector::from_element(1, 1.5), &DVector::from_vec(vec![2.0, 4.0]));
         assert_eq!(u[0], 2.0 * 1.5 - 2.0 + 2.0);
-        assert_eq!(c.reference[0], 3.0);
+        assert_eq!(r, [3.0]);
     }
 
     #[test]
@@ -162,10 +157,9 @@ mod tests {
                 .unwrap_err()
                 .contains("kx must be 1 x 2")
         );
-        let mut f = file();
-        f.reference.insert("nope".into(), 1.0);
+        let c = IntegralController::from_file(file()).unwrap();
         assert!(
-            IntegralController::from_file(f)
+            c.regulated_index("nope")
                 .unwrap_err()
                 .contains("'nope' is not a regulated output")
         );

@@ -8,9 +8,11 @@
 //! The library knows nothing of any particular plant.
 
 pub mod controller;
+pub mod design;
 pub mod fmu;
 pub mod linearize;
 pub mod plot;
+pub mod signal;
 pub mod simulate;
 pub mod trajectory;
 pub mod variables;

@@ -1,12 +1,15 @@
 //! `fmusyn`: the command-line front end. It parses arguments, calls the library, prints
 //! one-line errors and maps them to exit codes.
 
+mod cli;
+
 use anyhow::{Context, Result, anyhow, bail};
 use clap::{Parser, Subcommand};
 use orchestrator::controller::IntegralController;
 use orchestrator::fmu::{Fmu, Kind, ModelDescription, ScalarVariable};
 use orchestrator::linearize::linearize;
 use orchestrator::plot::{Panel, write_svg};
+use orchestrator::signal::Signal;
 use orchestrator::simulate::{Drive, Setup, initialize, run};
 use orchestrator::trajectory::Trajectory;
 use orchestrator::variables::StartValue;
@@ -64,6 +67,40 @@ enum Command {
         #[arg(long = "start-values", value_name = "NAME=VALUE", num_args = 1..)]
         start_values: Vec<StartValue>,
         /// Print JSON instead of tables.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Nonsmooth multi-scenario design of the controller gains (problem file in TOML).
+    Design {
+        /// Problem file.
+        problem: PathBuf,
+        /// Output directory: result.json, history.csv, plots, checkpoint.json.
+        #[arg(long, default_value = "design-out")]
+        out: PathBuf,
+        /// Worker threads for the simulations (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress bar and no summary.
+        #[arg(long)]
+        quiet: bool,
+        /// Print result.json to stdout instead of the summary.
+        #[arg(long)]
+        json: bool,
+        /// Continue the run checkpointed in --out.
+        #[arg(long)]
+        resume: bool,
+        /// Override options.max_iterations.
+        #[arg(long)]
+        max_iterations: Option<usize>,
+    },
+    /// Re-evaluate a design from scratch and print every constraint.
+    Check {
+        /// Problem file.
+        problem: PathBuf,
+        /// result.json of a design run (or any JSON with a "design" map).
+        #[arg(long)]
+        design: PathBuf,
+        /// Print JSON.
         #[arg(long)]
         json: bool,
     },
@@ -159,6 +196,28 @@ fn dispatch(command: Command) -> Result<()> {
             plot.as_deref(),
             log,
         ),
+        Command::Design {
+            problem,
+            out,
+            threads,
+            quiet,
+            json,
+            resume,
+            max_iterations,
+        } => cli::design::design(cli::design::DesignArgs {
+            problem: &problem,
+            out: &out,
+            threads,
+            quiet,
+            json,
+            resume,
+            max_iterations,
+        }),
+        Command::Check {
+            problem,
+            design,
+            json,
+        } => cli::design::check(&problem, &design, json),
         Command::Linearize {
             fmu,
             start_values,
@@ -283,16 +342,17 @@ fn simulate(
         .map_err(|e| anyhow!(e))?;
     let controller = match controller {
         Some(c) => {
-            let mut ctrl = IntegralController::load(c).map_err(|e| anyhow!(e))?;
+            let (ctrl, mut steps) = IntegralController::load(c).map_err(|e| anyhow!(e))?;
             for r in references {
                 let v: f64 = r
                     .value
                     .parse()
                     .map_err(|_| anyhow!("reference {} = \"{}\" is not a number", r.name, r.value))?;
-                ctrl.set_reference(&r.name, v)
-                    .map_err(|e| anyhow!("{}: {e}", c.display()))?;
+                steps[ctrl
+                    .regulated_index(&r.name)
+                    .map_err(|e| anyhow!("{}: {e}", c.display()))?] = v;
             }
-            Some(ctrl)
+            Some((ctrl, steps.into_iter().map(Signal::step).collect::<Vec<_>>()))
         }
         None if !references.is_empty() => bail!("--reference needs --controller"),
         None => None,
@@ -304,8 +364,8 @@ fn simulate(
     }
     initialize(&mut inst, md, &setup, true)?;
     let drive = Drive {
-        input: input.as_ref(),
-        controller: controller.as_ref(),
+        inputs: input.as_ref().map(Drive::table_inputs).unwrap_or_default(),
+        controller: controller.as_ref().map(|(c, r)| (c, r.clone())),
     };
     let (traj, failure) = match run(&mut inst, md, &setup, &drive) {
         Ok(t) => (t, None),
@@ -316,7 +376,7 @@ fn simulate(
     }
     if let Some(p) = plot {
         let columns = match &controller {
-            Some(c) => c.regulated.clone(),
+            Some((c, _)) => c.regulated.clone(),
             None => orchestrator::simulate::output_names(md),
         };
         let title = format!("{} ({})", md.model_name, path.display());

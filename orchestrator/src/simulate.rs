@@ -3,6 +3,7 @@
 
 use crate::controller::IntegralController;
 use crate::fmu::{FmuError, Instance, ModelDescription};
+use crate::signal::Signal;
 use crate::trajectory::Trajectory;
 use crate::variables::{StartValue, apply_start_values, real_vr, real_vrs};
 use nalgebra::DVector;
@@ -77,11 +78,31 @@ pub fn output_names(md: &ModelDescription) -> Vec<String> {
     }
 }
 
-/// What drives the FMU inputs besides the controller.
+/// What drives the FMU inputs.
+#[derive(Default)]
 pub struct Drive<'a> {
-    /// Input signals by column name (FMU input names), interpolated at each point.
-    pub input: Option<&'a Trajectory>,
-    pub controller: Option<&'a IntegralController>,
+    /// Signals on FMU inputs (disturbances, open-loop commands), by input name.
+    pub inputs: Vec<(String, Signal)>,
+    /// Closed loop: the controller and one reference signal per regulated output.
+    pub controller: Option<(&'a IntegralController, Vec<Signal>)>,
+}
+
+impl Drive<'_> {
+    /// Input signals from the columns of a trajectory (e.g. a CSV file).
+    pub fn table_inputs(table: &Trajectory) -> Vec<(String, Signal)> {
+        let data = std::sync::Arc::new(table.clone());
+        (0..table.names.len())
+            .map(|column| {
+                (
+                    table.names[column].clone(),
+                    Signal::Table {
+                        data: data.clone(),
+                        column,
+                    },
+                )
+            })
+            .collect()
+    }
 }
 
 /// Simulates an initialized instance from `setup.start_time` to `setup.stop_time`.
@@ -109,7 +130,7 @@ pub fn run(
     };
     let outputs = output_names(md);
     let mut names = outputs.clone();
-    if let Some(c) = drive.controller {
+    if let Some((c, _)) = &drive.controller {
         names.extend(c.controls.iter().cloned());
         names.extend(c.regulated.iter().map(|z| format!("ref({z})")));
     }
@@ -130,26 +151,21 @@ fn run_into(
 ) -> Result<(), FmuError> {
     let fmu = inst.label().to_owned();
     let out_vrs = real_vrs(md, &fmu, outputs)?;
-    let input_cols: Vec<(usize, u32)> = match drive.input {
-        Some(input) => input
-            .names
-            .iter()
-            .enumerate()
-            .map(|(j, name)| {
-                let var = md.variable(name);
-                if var.is_none_or(|v| v.causality != "input") {
-                    return Err(FmuError::Variable {
-                        fmu: fmu.clone(),
-                        reason: format!("input file column '{name}' is not an input of the FMU"),
-                    });
-                }
-                Ok((j, real_vr(md, &fmu, name)?))
-            })
-            .collect::<Result<_, _>>()?,
-        None => Vec::new(),
-    };
-    let loop_vrs = match drive.controller {
-        Some(c) => Some((
+    let in_vrs: Vec<u32> = drive
+        .inputs
+        .iter()
+        .map(|(name, _)| {
+            if md.variable(name).is_none_or(|v| v.causality != "input") {
+                return Err(FmuError::Variable {
+                    fmu: fmu.clone(),
+                    reason: format!("'{name}' is not an input of the FMU"),
+                });
+            }
+            real_vr(md, &fmu, name)
+        })
+        .collect::<Result<_, _>>()?;
+    let loop_vrs = match &drive.controller {
+        Some((c, _)) => Some((
             real_vrs(md, &fmu, &c.controls)?,
             real_vrs(md, &fmu, &c.regulated)?,
             real_vrs(md, &fmu, &c.measured)?,
@@ -158,18 +174,24 @@ fn run_into(
     };
     let mut y_out = vec![0.0; out_vrs.len()];
     let mut row = Vec::with_capacity(traj.names.len());
-    let mut xi = drive.controller.map(|c| DVector::zeros(c.regulated.len()));
-    let (mut z, mut y) = match drive.controller {
-        Some(c) => (vec![0.0; c.regulated.len()], vec![0.0; c.measured.len()]),
-        None => (Vec::new(), Vec::new()),
+    let mut xi = drive
+        .controller
+        .as_ref()
+        .map(|(c, _)| DVector::zeros(c.regulated.len()));
+    let (mut z, mut y, mut r) = match &drive.controller {
+        Some((c, _)) => (
+            vec![0.0; c.regulated.len()],
+            vec![0.0; c.measured.len()],
+            vec![0.0; c.regulated.len()],
+        ),
+        None => (Vec::new(), Vec::new(), Vec::new()),
     };
-    let mut in_vals = vec![0.0; input_cols.len()];
-    let in_vrs: Vec<u32> = input_cols.iter().map(|&(_, vr)| vr).collect();
+    let mut in_vals = vec![0.0; in_vrs.len()];
     for (k, &t) in grid.iter().enumerate() {
         inst.set_communication_point(t);
-        if let Some(input) = drive.input {
-            for (v, &(j, _)) in in_vals.iter_mut().zip(&input_cols) {
-                *v = input.interpolate(j, t);
+        if !in_vrs.is_empty() {
+            for (v, (_, signal)) in in_vals.iter_mut().zip(&drive.inputs) {
+                *v = signal.value(t);
             }
             inst.set_real(&in_vrs, &in_vals)?;
         }
@@ -184,16 +206,21 @@ fn run_into(
         }
         row.clear();
         row.extend_from_slice(&y_out);
-        if let (Some(c), Some((u_vrs, z_vrs, y_vrs)), Some(xi)) = (drive.controller, &loop_vrs, &mut xi) {
+        if let (Some((c, refs)), Some((u_vrs, z_vrs, y_vrs)), Some(xi)) =
+            (&drive.controller, &loop_vrs, &mut xi)
+        {
             inst.get_real(z_vrs, &mut z)?;
             inst.get_real(y_vrs, &mut y)?;
+            for (ri, signal) in r.iter_mut().zip(refs) {
+                *ri = signal.value(t);
+            }
             let u = c.control(xi, &DVector::from_column_slice(&y));
             inst.set_real(u_vrs, u.as_slice())?;
             row.extend_from_slice(u.as_slice());
-            row.extend_from_slice(c.reference.as_slice());
+            row.extend_from_slice(&r);
             if let Some(&next) = grid.get(k + 1) {
-                for ((x, r), zi) in xi.iter_mut().zip(c.reference.iter()).zip(&z) {
-                    *x += (next - t) * (r - zi);
+                for ((x, ri), zi) in xi.iter_mut().zip(&r).zip(&z) {
+                    *x += (next - t) * (ri - zi);
                 }
             }
         }

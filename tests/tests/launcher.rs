@@ -4,6 +4,7 @@
 use fmusyn_tests::{fmu, workspace};
 use orchestrator::controller::IntegralController;
 use orchestrator::fmu::{Fmu, Kind};
+use orchestrator::signal::Signal;
 use orchestrator::simulate::{Drive, Setup, initialize, run};
 use orchestrator::trajectory::Trajectory;
 
@@ -24,12 +25,12 @@ fn step_response(
     channel: &str,
     fresh_instance: Option<&mut orchestrator::fmu::Instance>,
 ) -> Trajectory {
-    let mut ctrl =
+    let (ctrl, _) =
         IntegralController::load(&workspace().join("models/launcher/problems/controller26.toml")).unwrap();
-    for z in ANGLES {
-        ctrl.set_reference(z, if z == channel { DEG } else { 0.0 })
-            .unwrap();
-    }
+    let refs = ANGLES
+        .iter()
+        .map(|z| Signal::step(if *z == channel { DEG } else { 0.0 }))
+        .collect();
     let mut own;
     let (inst, fresh) = match fresh_instance {
         Some(i) => (i, false),
@@ -44,8 +45,8 @@ fn step_response(
         fmu.description(),
         &setup(),
         &Drive {
-            input: None,
-            controller: Some(&ctrl),
+            inputs: vec![],
+            controller: Some((&ctrl, refs)),
         },
     )
     .unwrap()

@@ -45,16 +45,7 @@ fn rust_fmi_steps_the_launcher_like_fmusyn() {
     };
     let mut inst = md.instantiate(Kind::CoSimulation, "fmusyn").unwrap();
     initialize(&mut inst, md.description(), &setup, true).unwrap();
-    let traj = run(
-        &mut inst,
-        md.description(),
-        &setup,
-        &Drive {
-            input: None,
-            controller: None,
-        },
-    )
-    .unwrap();
+    let traj = run(&mut inst, md.description(), &setup, &Drive::default()).unwrap();
     let last = traj.len() - 1;
     let ours = [
         traj.row(last)[traj.index("theta").unwrap()],

@@ -1,0 +1,3 @@
+//! Command implementations of the `fmusyn` binary that are more than a few lines.
+
+pub mod design;

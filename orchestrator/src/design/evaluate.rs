@@ -1,0 +1,251 @@
+//! Closed-loop evaluation of a design over every scenario, and trajectory sensitivities by
+//! extra simulations, in parallel over a pool of reused FMU instances.
+//!
+//! Sensitivities are finite differences: forward, `dz/dk_j = (z(k + h_j e_j) - z(k)) / h_j`
+//! with `h_j = sqrt(eps) * max(1, |k_j|)` (about 1.5e-8), one extra simulation per variable
+//! and scenario; or central (option `central_differences`) with `h_j = eps^(1/3) *
+//! max(1, |k_j|)`, two. Our FMUs integrate with fixed steps, so responses are smooth in the
+//! gains and rounding is the only noise. Every simulation is independent and deterministic,
+//! so serial and parallel runs give the same bits.
+
+use super::envelope::{Violation, signal_values};
+use super::problem::Problem;
+use crate::controller::IntegralController;
+use crate::fmu::{Fmu, Instance, Kind};
+use crate::simulate::{Drive, initialize, run};
+use crate::trajectory::Trajectory;
+use rayon::prelude::*;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Responses and constraint values at one design.
+#[derive(Clone, Debug)]
+pub struct Point {
+    pub kappa: Vec<f64>,
+    /// One closed-loop response per scenario.
+    pub responses: Vec<Trajectory>,
+    /// Per scenario, per envelope.
+    pub violations: Vec<Vec<Violation>>,
+    /// Soft violation `max(0, max over soft envelopes)`.
+    pub f: f64,
+    /// Hard violation (signed), if there are hard envelopes.
+    pub g: Option<f64>,
+}
+
+impl Point {
+    /// The largest violation over all constraints (0 when all are met).
+    pub fn max_violation(&self) -> f64 {
+        self.f.max(self.g.unwrap_or(0.0)).max(0.0)
+    }
+}
+
+/// One linear piece of the tangent model: `value + grad . h` approximates a violation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Piece {
+    pub value: f64,
+    pub grad: Vec<f64>,
+    pub hard: bool,
+}
+
+/// Simulates the problem's scenarios with any design.
+pub struct Evaluator<'a> {
+    problem: &'a Problem,
+    fmu: &'a Fmu,
+    pool: Mutex<Vec<Instance>>,
+    simulations: AtomicUsize,
+}
+
+impl<'a> Evaluator<'a> {
+    /// Checks every name of the problem against the FMU.
+    pub fn new(problem: &'a Problem, fmu: &'a Fmu) -> Result<Self, String> {
+        let md = fmu.description();
+        let has = |name: &str, causality: &str| md.variable(name).is_some_and(|v| v.causality == causality);
+        let c = &problem.controller;
+        for u in &c.controls {
+            if !has(u, "input") {
+                return Err(format!(
+                    "controller: control '{u}' is not an input of {}",
+                    fmu.path().display()
+                ));
+            }
+        }
+        for y in c.regulated.iter().chain(&c.measured) {
+            if !has(y, "output") {
+                return Err(format!(
+                    "controller: '{y}' is not an output of {}",
+                    fmu.path().display()
+                ));
+            }
+        }
+        for s in &problem.scenarios {
+            for e in &s.envelopes {
+                let col = &e.signal.column;
+                if !(has(col, "output") || c.controls.contains(col)) {
+                    return Err(format!(
+                        "scenario '{}': envelope signal '{col}' is neither an output of {} nor a control",
+                        s.name,
+                        fmu.path().display()
+                    ));
+                }
+            }
+        }
+        Ok(Evaluator {
+            problem,
+            fmu,
+            pool: Mutex::new(Vec::new()),
+            simulations: AtomicUsize::new(0),
+        })
+    }
+
+    /// Simulations run so far.
+    pub fn simulations(&self) -> usize {
+        self.simulations.load(Ordering::Relaxed)
+    }
+
+    fn controller(&self, kappa: &[f64]) -> IntegralController {
+        let mut c = self.problem.controller.clone();
+        self.problem.space.set(&mut c, kappa);
+        c
+    }
+
+    /// The closed-loop response of scenario `s` with design `kappa`.
+    pub fn simulate(&self, s: usize, kappa: &[f64]) -> Result<Trajectory, String> {
+        let scenario = &self.problem.scenarios[s];
+        let controller = self.controller(kappa);
+        let taken = self.pool.lock().unwrap_or_else(|e| e.into_inner()).pop();
+        let (mut inst, fresh) = match taken {
+            Some(i) => (i, false),
+            None => (
+                self.fmu
+                    .instantiate(Kind::CoSimulation, "design")
+                    .map_err(|e| e.to_string())?,
+                true,
+            ),
+        };
+        let md = self.fmu.description();
+        let drive = Drive {
+            inputs: scenario.inputs.clone(),
+            controller: Some((&controller, scenario.references.clone())),
+        };
+        let result = initialize(&mut inst, md, &scenario.setup, fresh)
+            .map_err(|e| e.to_string())
+            .and_then(|()| run(&mut inst, md, &scenario.setup, &drive).map_err(|f| f.error.to_string()));
+        self.simulations.fetch_add(1, Ordering::Relaxed);
+        self.pool.lock().unwrap_or_else(|e| e.into_inner()).push(inst);
+        result.map_err(|e| format!("scenario '{}': {e}", scenario.name))
+    }
+
+    fn point(&self, kappa: &[f64], responses: Vec<Trajectory>) -> Result<Point, String> {
+        let mut violations = Vec::new();
+        let (mut f, mut g) = (0.0f64, None::<f64>);
+        for (s, traj) in self.problem.scenarios.iter().zip(&responses) {
+            let mut vs = Vec::new();
+            for e in &s.envelopes {
+                let (times, z) = signal_values(traj, &e.signal)?;
+                let v = Violation::new(e, &times, &z);
+                let worst = v.worst().0;
+                if e.hard {
+                    g = Some(g.map_or(worst, |g| g.max(worst)));
+                } else {
+                    f = f.max(worst);
+                }
+                vs.push(v);
+            }
+            violations.push(vs);
+        }
+        if f.is_nan() || g.is_some_and(f64::is_nan) {
+            return Err("a constrained signal is NaN".into());
+        }
+        Ok(Point {
+            kappa: kappa.to_vec(),
+            responses,
+            violations,
+            f,
+            g,
+        })
+    }
+
+    /// Responses and constraint values of every scenario at `kappa`.
+    pub fn evaluate(&self, kappa: &[f64]) -> Result<Point, String> {
+        let n = self.problem.scenarios.len();
+        let responses = (0..n)
+            .into_par_iter()
+            .map(|s| self.simulate(s, kappa))
+            .collect::<Result<Vec<_>, _>>()?;
+        self.point(kappa, responses)
+    }
+
+    fn step(&self, x: f64) -> f64 {
+        let base = if self.problem.options.central_differences {
+            f64::EPSILON.cbrt()
+        } else {
+            f64::EPSILON.sqrt()
+        };
+        base * x.abs().max(1.0)
+    }
+
+    /// The point at `kappa` with the tangent pieces of every envelope: for each selected
+    /// sample, its violation and gradient. Runs `scenarios * (1 + q)` simulations (forward
+    /// differences) or `scenarios * (1 + 2q)` (central) in parallel.
+    pub fn linearize(&self, kappa: &[f64]) -> Result<(Point, Vec<Piece>), String> {
+        let (ns, q) = (self.problem.scenarios.len(), kappa.len());
+        let central = self.problem.options.central_differences;
+        let signs: &[f64] = if central { &[1.0, -1.0] } else { &[1.0] };
+        // Job 0..ns: nominal; then (s, j, sign) in a fixed order.
+        let mut jobs: Vec<(usize, Option<(usize, f64)>)> = (0..ns).map(|s| (s, None)).collect();
+        for s in 0..ns {
+            for j in 0..q {
+                for &sign in signs {
+                    jobs.push((s, Some((j, sign))));
+                }
+            }
+        }
+        let results = jobs
+            .par_iter()
+            .map(|&(s, pert)| {
+                let mut k = kappa.to_vec();
+                if let Some((j, sign)) = pert {
+                    k[j] += sign * self.step(kappa[j]);
+                }
+                self.simulate(s, &k)
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let mut results = results.into_iter();
+        let nominal: Vec<Trajectory> = results.by_ref().take(ns).collect();
+        let perturbed: Vec<Trajectory> = results.collect();
+        let point = self.point(kappa, nominal)?;
+        let per_scenario = q * signs.len();
+        let k = self.problem.options.samples_per_envelope;
+        let mut pieces = Vec::new();
+        for (s, scenario) in self.problem.scenarios.iter().enumerate() {
+            let sims = &perturbed[s * per_scenario..(s + 1) * per_scenario];
+            for (e, env) in scenario.envelopes.iter().enumerate() {
+                let v = &point.violations[s][e];
+                let (_, z0) = signal_values(&point.responses[s], &env.signal)?;
+                let zs = sims
+                    .iter()
+                    .map(|t| signal_values(t, &env.signal).map(|(_, z)| z))
+                    .collect::<Result<Vec<_>, _>>()?;
+                for i in v.samples(k) {
+                    let grad = (0..q)
+                        .map(|j| {
+                            let h = self.step(kappa[j]);
+                            let dz = if central {
+                                (zs[2 * j][i] - zs[2 * j + 1][i]) / (2.0 * h)
+                            } else {
+                                (zs[j][i] - z0[i]) / h
+                            };
+                            v.side[i] * dz
+                        })
+                        .collect();
+                    pieces.push(Piece {
+                        value: v.psi[i],
+                        grad,
+                        hard: env.hard,
+                    });
+                }
+            }
+        }
+        Ok((point, pieces))
+    }
+}

@@ -1,0 +1,22 @@
+//! The nonsmooth multi-scenario design loop of seed 002 (section 3, Algorithm 1) over
+//! the gains of a structured controller, on any FMI 2.0 Co-Simulation FMU.
+//!
+//! Data flow: [`Problem::load`] reads the problem file; an [`Evaluator`] simulates every
+//! scenario in closed loop and differentiates the responses by extra simulations;
+//! [`optimize`] runs the descent; [`report`] writes `result.json`, `history.csv` and plots.
+//! The optimizer knows nothing of any plant.
+
+mod envelope;
+mod evaluate;
+mod optimizer;
+mod problem;
+pub mod report;
+mod space;
+mod tangent;
+
+pub use envelope::{Violation, signal_values};
+pub use evaluate::{Evaluator, Piece, Point};
+pub use optimizer::{Checkpoint, Outcome, Record, Status, optimize, progress};
+pub use problem::{Envelope, Options, Problem, Scenario, SignalRef};
+pub use space::{DesignSpace, DesignVar, Gain};
+pub use tangent::{Row, Tangent, model_rows, model_value, solve};

@@ -1,0 +1,216 @@
+//! Algorithm 1 of seed 002: the nonsmooth descent on the progress function
+//!
+//! ```text
+//! F(k+, k) = max{ f(k+) - f(k) - mu g(k)+ ,  g(k+) - g(k)+ }
+//! ```
+//!
+//! (phase I while the hard constraints are violated, phase II after), with search
+//! directions from the tangent program and an Armijo backtracking line search.
+//!
+//! Trust rule for the quadratic weight `delta`: a step accepted at the full length halves
+//! `delta` (down to 1e-8), so the next tangent step may be longer; a step accepted only
+//! after backtracking to `xi` multiplies it by `1 / xi` (up to 1e8); a line search that
+//! fails multiplies it by 10 and solves the tangent program again (at most 6 times).
+
+use super::evaluate::{Evaluator, Point};
+use super::problem::Options;
+use super::tangent::{model_rows, solve};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+/// Why the run ended. Not converging is an outcome, not an error.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// Every constraint is met.
+    Solved,
+    /// The tangent step vanished: a stationary point of the violation.
+    Stationary,
+    /// No step gives sufficient decrease, even with a tighter trust weight.
+    LineSearchFailed,
+    MaxIterations,
+    Interrupted,
+}
+
+/// One row of the convergence history.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Record {
+    pub iteration: usize,
+    pub f: f64,
+    pub g: Option<f64>,
+    pub max_violation: f64,
+    pub step_norm: f64,
+    pub xi: f64,
+    pub delta: f64,
+    pub simulations: usize,
+    pub time_s: f64,
+}
+
+/// The outcome of a run.
+pub struct Outcome {
+    pub status: Status,
+    pub initial: Point,
+    pub best: Point,
+    pub history: Vec<Record>,
+    pub iterations: usize,
+}
+
+/// Progress function `F(new, old)`.
+pub fn progress(new_f: f64, new_g: Option<f64>, old: &Point, mu: f64) -> f64 {
+    let g_plus = old.g.unwrap_or(0.0).max(0.0);
+    let objective = new_f - old.f - mu * g_plus;
+    match new_g {
+        Some(g) => objective.max(g - g_plus),
+        None => objective,
+    }
+}
+
+fn norm(v: &[f64]) -> f64 {
+    v.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
+/// The state the iteration continues from: the start of a run, or a checkpoint.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct Checkpoint {
+    pub iteration: usize,
+    pub kappa: Vec<f64>,
+    pub delta: f64,
+    pub history: Vec<Record>,
+}
+
+/// Runs Algorithm 1 from `from` (its history empty for a new run). `initial` is the
+/// problem's start design, evaluated for reports. `observe` sees every accepted iterate
+/// with the state to resume from; `stop` ends the run after the current iteration.
+#[allow(clippy::too_many_arguments)]
+pub fn optimize(
+    ev: &Evaluator,
+    initial: &[f64],
+    from: Checkpoint,
+    lower: &[f64],
+    upper: &[f64],
+    o: &Options,
+    stop: &AtomicBool,
+    mut observe: impl FnMut(&Record, &Point, &Checkpoint),
+) -> Result<Outcome, String> {
+    let start = Instant::now();
+    let time_offset = from.history.last().map_or(0.0, |r| r.time_s);
+    let sim_offset = from.history.last().map_or(0, |r| r.simulations);
+    let q = initial.len();
+    let mut delta = from.delta;
+    let (mut point, mut pieces) = ev.linearize(&from.kappa)?;
+    let initial = if from.kappa == initial {
+        point.clone()
+    } else {
+        ev.evaluate(initial)?
+    };
+    let record = |it: usize, p: &Point, step: f64, xi: f64, delta: f64| Record {
+        iteration: it,
+        f: p.f,
+        g: p.g,
+        max_violation: p.max_violation(),
+        step_norm: step,
+        xi,
+        delta,
+        simulations: sim_offset + ev.simulations(),
+        time_s: time_offset + start.elapsed().as_secs_f64(),
+    };
+    let mut it = from.iteration;
+    let mut history = from.history;
+    if history.is_empty() {
+        history.push(record(0, &point, 0.0, 0.0, delta));
+    }
+    let last = history.last().expect("history has its first row").clone();
+    observe(
+        &last,
+        &point,
+        &Checkpoint {
+            iteration: it,
+            kappa: point.kappa.clone(),
+            delta,
+            history: history.clone(),
+        },
+    );
+    let mut status = Status::MaxIterations;
+    while it < o.max_iterations {
+        if point.max_violation() == 0.0 {
+            status = Status::Solved;
+            break;
+        }
+        if stop.load(Ordering::Relaxed) {
+            status = Status::Interrupted;
+            break;
+        }
+        let rows = model_rows(&pieces, point.f, point.g, o.mu, q);
+        let lo: Vec<f64> = lower.iter().zip(&point.kappa).map(|(l, k)| l - k).collect();
+        let hi: Vec<f64> = upper.iter().zip(&point.kappa).map(|(u, k)| u - k).collect();
+        let mut accepted = None;
+        let mut vanished = false;
+        for _retry in 0..6 {
+            let tangent = solve(&rows, delta, &lo, &hi)?;
+            let theta = tangent.model;
+            let step = norm(&tangent.h);
+            if step <= o.step_tolerance * (1.0 + norm(&point.kappa)) || theta >= -o.model_tolerance {
+                vanished = true;
+                break;
+            }
+            let mut xi = 1.0;
+            for _ in 0..30 {
+                let trial: Vec<f64> = point
+                    .kappa
+                    .iter()
+                    .zip(&tangent.h)
+                    .map(|(k, h)| k + xi * h)
+                    .collect();
+                // A failed simulation (NaN, FMU error) counts as no decrease: backtrack.
+                if let Ok(p) = ev.evaluate(&trial)
+                    && progress(p.f, p.g, &point, o.mu) <= o.gamma * xi * theta
+                {
+                    accepted = Some((trial, xi, step * xi));
+                    break;
+                }
+                xi *= o.beta;
+            }
+            if accepted.is_some() {
+                break;
+            }
+            delta = (delta * 10.0).min(1e8);
+        }
+        let Some((kappa, xi, step)) = accepted else {
+            status = if vanished {
+                Status::Stationary
+            } else {
+                Status::LineSearchFailed
+            };
+            break;
+        };
+        delta = if xi == 1.0 {
+            (delta / 2.0).max(1e-8)
+        } else {
+            (delta / xi).min(1e8)
+        };
+        it += 1;
+        (point, pieces) = ev.linearize(&kappa)?;
+        let r = record(it, &point, step, xi, delta);
+        history.push(r.clone());
+        observe(
+            &r,
+            &point,
+            &Checkpoint {
+                iteration: it,
+                kappa: point.kappa.clone(),
+                delta,
+                history: history.clone(),
+            },
+        );
+    }
+    if point.max_violation() == 0.0 {
+        status = Status::Solved;
+    }
+    Ok(Outcome {
+        status,
+        initial,
+        best: point,
+        history,
+        iterations: it,
+    })
+}

@@ -1,0 +1,456 @@
+//! The design problem file (TOML) and its validated form.
+//!
+//! Syntax and type errors are reported by the TOML parser with line and column; semantic
+//! errors (a signal that is not a variable of the FMU, a bound on an unknown gain) name
+//! the key, and the line where the file has a position for it.
+
+use super::space::DesignSpace;
+use crate::controller::{IntegralController, one_line};
+use crate::signal::{Signal, SignalSpec};
+use crate::simulate::Setup;
+use crate::variables::StartValue;
+use serde::Deserialize;
+use sha2::{Digest, Sha256};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use toml::Spanned;
+
+/// The file as written.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProblemFile {
+    pub plant: PlantSpec,
+    pub controller: ControllerSpec,
+    #[serde(rename = "scenario")]
+    pub scenarios: Vec<ScenarioSpec>,
+    #[serde(default)]
+    pub options: Options,
+}
+
+/// `[plant]`: the FMU (path relative to the problem file), start values, named variants.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlantSpec {
+    pub fmu: PathBuf,
+    #[serde(default)]
+    pub start_values: BTreeMap<String, f64>,
+    /// Named parameter sets (fault modes, operating points) applied over `start_values`.
+    #[serde(default)]
+    pub variants: BTreeMap<String, BTreeMap<String, f64>>,
+}
+
+/// `[controller]`: `u = Ki * integral(r - z) + Kx * y`, start gains, fixed entries, bounds.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerSpec {
+    pub controls: Vec<String>,
+    pub regulated: Vec<String>,
+    pub measured: Vec<String>,
+    pub ki: Vec<Vec<f64>>,
+    pub kx: Vec<Vec<f64>>,
+    /// Gains kept at their start value, by name (`"kx[2,5]"`, 1-based).
+    #[serde(default)]
+    pub fixed: Vec<Spanned<String>>,
+    /// `"ki[1,1]" = [lower, upper]`.
+    #[serde(default)]
+    pub bounds: BTreeMap<String, [f64; 2]>,
+}
+
+/// `[[scenario]]`: a plant variant, test signals, a horizon and envelopes.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioSpec {
+    pub name: String,
+    #[serde(default)]
+    pub variant: Option<Spanned<String>>,
+    pub stop_time: f64,
+    pub step: f64,
+    /// Reference signals by regulated output (zero where absent).
+    #[serde(default)]
+    pub references: BTreeMap<String, SignalSpec>,
+    /// Signals on other FMU inputs (disturbances).
+    #[serde(default)]
+    pub inputs: BTreeMap<String, SignalSpec>,
+    #[serde(default, rename = "envelope")]
+    pub envelopes: Vec<EnvelopeSpec>,
+}
+
+/// `[[scenario.envelope]]`: piecewise-constant bounds on one signal.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EnvelopeSpec {
+    /// An FMU output, a control, or `rate(<control>)` (its finite-difference rate).
+    pub signal: Spanned<String>,
+    /// Hard constraints must hold (g <= 0); soft ones are minimized (f).
+    #[serde(default)]
+    pub hard: bool,
+    /// Multiplies every bound value (e.g. 0.0174533 to write bounds in degrees).
+    #[serde(default = "one")]
+    pub scale: f64,
+    /// `[[t0, v0], [t1, v1], ...]`: bound `v_i` on `[t_i, t_i+1)`, none before `t0`.
+    #[serde(default)]
+    pub upper: Vec<[f64; 2]>,
+    #[serde(default)]
+    pub lower: Vec<[f64; 2]>,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// `[options]` of the algorithm (seed 002, Algorithm 1), all with defaults.
+#[derive(Clone, Debug, Deserialize, serde::Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct Options {
+    /// Iteration cap.
+    pub max_iterations: usize,
+    /// mu of the progress function (16).
+    pub mu: f64,
+    /// Armijo backtracking factor beta.
+    pub beta: f64,
+    /// Armijo sufficient-decrease fraction gamma.
+    pub gamma: f64,
+    /// Initial quadratic weight delta of the tangent program (22).
+    pub delta: f64,
+    /// Stop when the tangent step is shorter than `step_tolerance * (1 + |kappa|)`.
+    pub step_tolerance: f64,
+    /// Stop when the predicted decrease is smaller than this.
+    pub model_tolerance: f64,
+    /// Central instead of forward differences for the trajectory sensitivities.
+    pub central_differences: bool,
+    /// Local maxima of each envelope's violation kept in the tangent program.
+    pub samples_per_envelope: usize,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            max_iterations: 300,
+            mu: 1.0,
+            beta: 0.5,
+            gamma: 0.1,
+            delta: 1.0,
+            step_tolerance: 1e-8,
+            model_tolerance: 1e-12,
+            central_differences: false,
+            samples_per_envelope: 12,
+        }
+    }
+}
+
+/// Which recorded signal an envelope bounds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SignalRef {
+    /// Column of the closed-loop trajectory (an output or a control).
+    pub column: String,
+    /// Bound the rate `(s_k+1 - s_k) / (t_k+1 - t_k)` instead of the value.
+    pub rate: bool,
+}
+
+/// Piecewise-constant bounds, already scaled.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Envelope {
+    /// `scenario/signal`, for reports.
+    pub name: String,
+    pub signal: SignalRef,
+    pub hard: bool,
+    pub upper: Vec<(f64, f64)>,
+    pub lower: Vec<(f64, f64)>,
+    /// The file's unit of the bound values (plots show the signal divided by it).
+    pub scale: f64,
+}
+
+fn piecewise(points: &[(f64, f64)], t: f64, none: f64) -> f64 {
+    let k = points.partition_point(|&(ti, _)| ti <= t);
+    if k == 0 { none } else { points[k - 1].1 }
+}
+
+impl Envelope {
+    /// The upper bound at `t` (infinite where none is set).
+    pub fn upper_at(&self, t: f64) -> f64 {
+        piecewise(&self.upper, t, f64::INFINITY)
+    }
+
+    /// The lower bound at `t`.
+    pub fn lower_at(&self, t: f64) -> f64 {
+        piecewise(&self.lower, t, f64::NEG_INFINITY)
+    }
+}
+
+/// One scenario, validated.
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    pub name: String,
+    pub variant: String,
+    pub setup: Setup,
+    /// One reference signal per regulated output.
+    pub references: Vec<Signal>,
+    pub inputs: Vec<(String, Signal)>,
+    pub envelopes: Vec<Envelope>,
+}
+
+/// A validated problem.
+#[derive(Clone, Debug)]
+pub struct Problem {
+    pub path: PathBuf,
+    pub fmu: PathBuf,
+    pub sha256: String,
+    pub controller: IntegralController,
+    pub space: DesignSpace,
+    pub scenarios: Vec<Scenario>,
+    pub options: Options,
+}
+
+fn line_of(text: &str, offset: usize) -> usize {
+    text[..offset.min(text.len())].matches('\n').count() + 1
+}
+
+impl Problem {
+    /// Reads and validates `path`. Errors start with the file name.
+    pub fn load(path: &Path) -> Result<Problem, String> {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        Self::parse(path, &text).map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    fn parse(path: &Path, text: &str) -> Result<Problem, String> {
+        let file: ProblemFile = toml::from_str(text).map_err(|e| one_line(&e.to_string()))?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        let at = |s: &Spanned<String>| format!("line {}", line_of(text, s.span().start));
+        let c = &file.controller;
+        let controller = IntegralController::from_file(crate::controller::ControllerFile {
+            controls: c.controls.clone(),
+            regulated: c.regulated.clone(),
+            measured: c.measured.clone(),
+            ki: c.ki.clone(),
+            kx: c.kx.clone(),
+            reference: BTreeMap::new(),
+        })
+        .map_err(|e| format!("controller: {e}"))?;
+        let mut space = DesignSpace::all_gains(&controller);
+        for name in &c.fixed {
+            space
+                .fix(name.get_ref())
+                .map_err(|e| format!("{}: controller.fixed: {e}", at(name)))?;
+        }
+        for (name, [lo, hi]) in &c.bounds {
+            space
+                .bound(name, *lo, *hi)
+                .map_err(|e| format!("controller.bounds.\"{name}\": {e}"))?;
+        }
+        space
+            .check_start(&controller)
+            .map_err(|e| format!("controller: {e}"))?;
+        if file.scenarios.is_empty() {
+            return Err("no [[scenario]]".into());
+        }
+        let values = |m: &BTreeMap<String, f64>| {
+            m.iter()
+                .map(|(k, v)| StartValue {
+                    name: k.clone(),
+                    value: v.to_string(),
+                })
+                .collect::<Vec<_>>()
+        };
+        let mut scenarios = Vec::new();
+        for (i, s) in file.scenarios.iter().enumerate() {
+            let key = format!("scenario {} ('{}')", i + 1, s.name);
+            if scenarios.iter().any(|o: &Scenario| o.name == s.name) {
+                return Err(format!("{key}: the name is used twice"));
+            }
+            let variant = s
+                .variant
+                .as_ref()
+                .map_or("nominal".to_owned(), |v| v.get_ref().clone());
+            let mut start_values = values(&file.plant.start_values);
+            match (file.plant.variants.get(&variant), &s.variant) {
+                (Some(v), _) => start_values.extend(values(v)),
+                (None, Some(v)) if variant != "nominal" => {
+                    return Err(format!("{}: {key}: no plant variant '{variant}'", at(v)));
+                }
+                _ => {}
+            }
+            let setup = Setup {
+                start_time: 0.0,
+                stop_time: s.stop_time,
+                step: s.step,
+                start_values,
+            };
+            setup.grid().map_err(|e| format!("{key}: {e}"))?;
+            let mut references = vec![Signal::step(0.0); controller.regulated.len()];
+            for (z, spec) in &s.references {
+                let i = controller
+                    .regulated_index(z)
+                    .map_err(|e| format!("{key}: references: {e}"))?;
+                references[i] = spec
+                    .resolve(base)
+                    .map_err(|e| format!("{key}: references.{z}: {e}"))?;
+            }
+            let inputs = s
+                .inputs
+                .iter()
+                .map(|(u, spec)| {
+                    Ok((
+                        u.clone(),
+                        spec.resolve(base)
+                            .map_err(|e| format!("{key}: inputs.{u}: {e}"))?,
+                    ))
+                })
+                .collect::<Result<Vec<_>, String>>()?;
+            let mut envelopes = Vec::new();
+            for e in &s.envelopes {
+                let raw = e.signal.get_ref();
+                let signal = match raw.strip_prefix("rate(").and_then(|r| r.strip_suffix(')')) {
+                    Some(inner) => SignalRef {
+                        column: inner.to_owned(),
+                        rate: true,
+                    },
+                    None => SignalRef {
+                        column: raw.clone(),
+                        rate: false,
+                    },
+                };
+                if signal.rate && !controller.controls.contains(&signal.column) {
+                    return Err(format!(
+                        "{}: {key}: rate() applies to controls, and '{}' is not one",
+                        at(&e.signal),
+                        signal.column
+                    ));
+                }
+                let scaled = |pts: &[[f64; 2]], what: &str| -> Result<Vec<(f64, f64)>, String> {
+                    let v: Vec<(f64, f64)> = pts.iter().map(|[t, b]| (*t, b * e.scale)).collect();
+                    if v.windows(2).any(|w| w[1].0 <= w[0].0)
+                        || v.iter().any(|p| p.0.is_nan() || p.1.is_nan())
+                    {
+                        return Err(format!(
+                            "{}: {key}: envelope {what} times must increase",
+                            at(&e.signal)
+                        ));
+                    }
+                    Ok(v)
+                };
+                let env = Envelope {
+                    name: format!("{}/{raw}", s.name),
+                    signal,
+                    hard: e.hard,
+                    upper: scaled(&e.upper, "upper")?,
+                    lower: scaled(&e.lower, "lower")?,
+                    scale: e.scale,
+                };
+                if env.upper.is_empty() && env.lower.is_empty() {
+                    return Err(format!(
+                        "{}: {key}: envelope on '{raw}' has neither upper nor lower bounds",
+                        at(&e.signal)
+                    ));
+                }
+                envelopes.push(env);
+            }
+            scenarios.push(Scenario {
+                name: s.name.clone(),
+                variant,
+                setup,
+                references,
+                inputs,
+                envelopes,
+            });
+        }
+        let o = &file.options;
+        if !(o.beta > 0.0 && o.beta < 1.0 && o.gamma > 0.0 && o.gamma < 1.0 && o.mu > 0.0 && o.delta > 0.0) {
+            return Err("options: need 0 < beta < 1, 0 < gamma < 1, mu > 0, delta > 0".into());
+        }
+        Ok(Problem {
+            path: path.to_path_buf(),
+            fmu: base.join(&file.plant.fmu),
+            sha256: Sha256::digest(text.as_bytes())
+                .iter()
+                .map(|b| format!("{b:02x}"))
+                .collect(),
+            controller,
+            space,
+            scenarios,
+            options: file.options,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const OK: &str = r#"
+[plant]
+fmu = "lag.fmu"
+start_values = { k = 1.0 }
+variants = { slow = { tau = 2.0 } }
+
+[controller]
+controls = ["u"]
+regulated = ["y"]
+measured = ["y"]
+ki = [[1.0]]
+kx = [[0.0]]
+fixed = ["kx[1,1]"]
+bounds = { "ki[1,1]" = [0.0, 10.0] }
+
+[[scenario]]
+name = "step"
+variant = "slow"
+stop_time = 4.0
+step = 0.05
+references = { y = { kind = "step", amplitude = 1.0 } }
+
+[[scenario.envelope]]
+signal = "y"
+upper = [[0.0, 1.1]]
+lower = [[2.0, 0.9]]
+scale = 2.0
+
+[[scenario.envelope]]
+signal = "rate(u)"
+hard = true
+upper = [[0.0, 5.0]]
+"#;
+
+    fn parse(text: &str) -> Result<Problem, String> {
+        Problem::parse(Path::new("dir/p.toml"), text)
+    }
+
+    #[test]
+    fn a_complete_problem_parses() {
+        let p = parse(OK).unwrap();
+        assert_eq!(p.fmu, Path::new("dir/lag.fmu"));
+        assert_eq!(p.space.names(), ["ki[1,1]"]);
+        let s = &p.scenarios[0];
+        assert_eq!(s.variant, "slow");
+        assert_eq!(s.setup.start_values.len(), 2);
+        let e = &s.envelopes[0];
+        assert_eq!(
+            (e.upper_at(1.0), e.lower_at(1.0), e.lower_at(2.5)),
+            (2.2, f64::NEG_INFINITY, 1.8)
+        );
+        assert!(s.envelopes[1].signal.rate && s.envelopes[1].hard);
+        assert_eq!(p.sha256.len(), 64);
+    }
+
+    #[test]
+    fn errors_name_the_key_and_line() {
+        let e = parse(&OK.replace("variant = \"slow\"", "variant = \"fast\"")).unwrap_err();
+        assert!(
+            e.contains("line 18") && e.contains("no plant variant 'fast'"),
+            "{e}"
+        );
+        let e = parse(&OK.replace("signal = \"rate(u)\"", "signal = \"rate(y)\"")).unwrap_err();
+        assert!(
+            e.contains("line 30") && e.contains("rate() applies to controls"),
+            "{e}"
+        );
+        let e = parse(&OK.replace("\"ki[1,1]\" = [0.0, 10.0]", "\"ki[1,2]\" = [0.0, 10.0]")).unwrap_err();
+        assert!(
+            e.contains("controller.bounds.\"ki[1,2]\"") && e.contains("no design variable"),
+            "{e}"
+        );
+        let e = parse(&OK.replace("stop_time = 4.0", "stop_tme = 4.0")).unwrap_err();
+        assert!(e.contains("line") && e.contains("stop_tme"), "{e}");
+        let e = parse(&OK.replace("[0.0, 10.0]", "[2.0, 10.0]")).unwrap_err();
+        assert!(e.contains("outside its bounds"), "{e}");
+    }
+}

@@ -1,0 +1,242 @@
+//! What a design run leaves behind: `result.json`, `history.csv`, one SVG per scenario
+//! (every constrained signal with its envelope, initial and final responses) and
+//! `convergence.svg`; and the constraint table of `fmusyn check`.
+
+use super::envelope::signal_values;
+use super::evaluate::Point;
+use super::optimizer::{Outcome, Record};
+use super::problem::{Envelope, Problem};
+use crate::plot::{Panel, write_svg};
+use serde_json::{Value, json};
+use std::path::Path;
+
+/// One constraint at a design.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct ConstraintRow {
+    pub name: String,
+    pub scenario: String,
+    pub signal: String,
+    pub hard: bool,
+    /// Largest signed violation (negative: met with that margin).
+    pub value: f64,
+    pub worst_time: f64,
+}
+
+/// Every constraint at `point`.
+pub fn constraints(problem: &Problem, point: &Point) -> Vec<ConstraintRow> {
+    let mut rows = Vec::new();
+    for (s, scenario) in problem.scenarios.iter().enumerate() {
+        for (e, env) in scenario.envelopes.iter().enumerate() {
+            let (value, worst_time) = point.violations[s][e].worst();
+            let signal = env
+                .name
+                .split_once('/')
+                .map_or(env.name.clone(), |(_, sig)| sig.to_owned());
+            rows.push(ConstraintRow {
+                name: env.name.clone(),
+                scenario: scenario.name.clone(),
+                signal,
+                hard: env.hard,
+                value,
+                worst_time,
+            });
+        }
+    }
+    rows
+}
+
+/// The design as a name -> value map.
+pub fn design_json(problem: &Problem, kappa: &[f64]) -> Value {
+    let map: serde_json::Map<String, Value> = problem
+        .space
+        .vars
+        .iter()
+        .zip(kappa)
+        .map(|(v, x)| (v.name.clone(), json!(x)))
+        .collect();
+    Value::Object(map)
+}
+
+/// The content of `result.json`.
+pub fn result_json(problem: &Problem, outcome: &Outcome, simulations: usize, wall_time_s: f64) -> Value {
+    let best = &outcome.best;
+    json!({
+        "status": outcome.status,
+        "design": design_json(problem, &best.kappa),
+        "f": best.f,
+        "g": best.g,
+        "max_violation": best.max_violation(),
+        "feasible": best.g.is_none_or(|g| g <= 0.0),
+        "constraints": constraints(problem, best),
+        "iterations": outcome.iterations,
+        "simulations": simulations,
+        "wall_time_s": wall_time_s,
+        "problem": problem.path.display().to_string(),
+        "problem_sha256": problem.sha256,
+        "initial": { "design": design_json(problem, &outcome.initial.kappa), "max_violation": outcome.initial.max_violation() },
+        "options": problem.options,
+    })
+}
+
+/// Reads the design of a `result.json` (or any JSON with a `design` map) as a vector in
+/// the problem's variable order.
+pub fn read_design(problem: &Problem, path: &Path) -> Result<Vec<f64>, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let v: Value = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    let design = v
+        .get("design")
+        .and_then(Value::as_object)
+        .ok_or_else(|| format!("{}: no \"design\" object", path.display()))?;
+    problem
+        .space
+        .vars
+        .iter()
+        .map(|var| {
+            design
+                .get(&var.name)
+                .and_then(Value::as_f64)
+                .ok_or_else(|| format!("{}: design has no number for {}", path.display(), var.name))
+        })
+        .collect()
+}
+
+/// Writes `history.csv`.
+pub fn write_history(path: &Path, history: &[Record]) -> Result<(), String> {
+    use std::fmt::Write;
+    let mut s = String::from("iteration,f,g,max_violation,step_norm,xi,delta,simulations,time_s\n");
+    for r in history {
+        let g = r.g.map_or(String::new(), |g| format!("{g:?}"));
+        let _ = writeln!(
+            s,
+            "{},{:?},{g},{:?},{:?},{:?},{:?},{},{:?}",
+            r.iteration, r.f, r.max_violation, r.step_norm, r.xi, r.delta, r.simulations, r.time_s
+        );
+    }
+    std::fs::write(path, s).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+fn bound_line(points: &[(f64, f64)], t_end: f64, scale: f64) -> Vec<(f64, f64)> {
+    let mut line = Vec::new();
+    for (i, &(t, v)) in points.iter().enumerate() {
+        let next = points.get(i + 1).map_or(t_end, |p| p.0).min(t_end);
+        if v.is_finite() && t < t_end {
+            line.push((t, v / scale));
+            line.push((next, v / scale));
+        }
+    }
+    line
+}
+
+fn envelope_panel(
+    env: &Envelope,
+    initial: &crate::trajectory::Trajectory,
+    last: &crate::trajectory::Trajectory,
+) -> Result<Panel, String> {
+    let series = |t: &crate::trajectory::Trajectory| -> Result<Vec<(f64, f64)>, String> {
+        let (times, z) = signal_values(t, &env.signal)?;
+        Ok(times
+            .into_iter()
+            .zip(z.into_iter().map(|v| v / env.scale))
+            .collect())
+    };
+    let t_end = initial.time.last().copied().unwrap_or(0.0);
+    let mut lines = vec![
+        ("final".to_owned(), series(last)?),
+        ("initial".to_owned(), series(initial)?),
+    ];
+    for (name, pts) in [("upper", &env.upper), ("lower", &env.lower)] {
+        let l = bound_line(pts, t_end, env.scale);
+        if !l.is_empty() {
+            lines.push((name.to_owned(), l));
+        }
+    }
+    let unit = if env.scale == 1.0 {
+        String::new()
+    } else {
+        format!("units of {}", env.scale)
+    };
+    Ok(Panel {
+        title: format!("{} ({})", env.name, if env.hard { "hard" } else { "soft" }),
+        y_label: unit,
+        lines,
+    })
+}
+
+/// Writes `result.json`, `history.csv`, `scenario_<name>.svg` and `convergence.svg`.
+pub fn write_all(dir: &Path, problem: &Problem, outcome: &Outcome, result: &Value) -> Result<(), String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let text = serde_json::to_string_pretty(result).map_err(|e| e.to_string())?;
+    write_atomic(&dir.join("result.json"), text.as_bytes())?;
+    write_history(&dir.join("history.csv"), &outcome.history)?;
+    for (s, scenario) in problem.scenarios.iter().enumerate() {
+        let panels = scenario
+            .envelopes
+            .iter()
+            .map(|e| envelope_panel(e, &outcome.initial.responses[s], &outcome.best.responses[s]))
+            .collect::<Result<Vec<_>, _>>()?;
+        if !panels.is_empty() {
+            write_svg(
+                &dir.join(format!("scenario_{}.svg", scenario.name)),
+                &panels,
+                "time (s)",
+            )?;
+        }
+    }
+    let log = |v: f64| v.max(1e-16).log10();
+    let conv = Panel {
+        title: "convergence".into(),
+        y_label: "log10".into(),
+        lines: vec![
+            (
+                "max violation".into(),
+                outcome
+                    .history
+                    .iter()
+                    .map(|r| (r.iteration as f64, log(r.max_violation)))
+                    .collect(),
+            ),
+            (
+                "f (soft)".into(),
+                outcome
+                    .history
+                    .iter()
+                    .map(|r| (r.iteration as f64, log(r.f)))
+                    .collect(),
+            ),
+        ],
+    };
+    write_svg(&dir.join("convergence.svg"), &[conv], "iteration")
+}
+
+/// Writes a file so that a reader never sees it half written: temporary file, fsync, rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), String> {
+    use std::io::Write;
+    let err = |e: std::io::Error| format!("{}: {e}", path.display());
+    let tmp = path.with_extension("partial");
+    let mut f = std::fs::File::create(&tmp).map_err(err)?;
+    f.write_all(bytes).map_err(err)?;
+    f.sync_all().map_err(err)?;
+    std::fs::rename(&tmp, path).map_err(err)
+}
+
+/// The constraint table printed by `fmusyn check`.
+pub fn table(rows: &[ConstraintRow]) -> String {
+    use std::fmt::Write;
+    let width = rows.iter().map(|r| r.name.len()).max().unwrap_or(10).max(10);
+    let mut s = format!(
+        "{:<width$}  {:<4}  {:>13}  {:>9}  status\n",
+        "constraint", "kind", "violation", "worst at"
+    );
+    for r in rows {
+        let status = if r.value <= 0.0 { "met" } else { "VIOLATED" };
+        let _ = writeln!(
+            s,
+            "{:<width$}  {:<4}  {:>13.5e}  {:>7.3} s  {status}",
+            r.name,
+            if r.hard { "hard" } else { "soft" },
+            r.value,
+            r.worst_time
+        );
+    }
+    s
+}

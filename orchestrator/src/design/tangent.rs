@@ -1,0 +1,212 @@
+//! The tangent program (23) of seed 002 as a convex QP, solved with Clarabel:
+//!
+//! ```text
+//! minimize    t + delta/2 |h|^2
+//! subject to  c_i + grad_i . h <= t     for every piece i
+//!             lower - kappa <= h <= upper - kappa
+//! ```
+//!
+//! with `c_i = phi_i - f - mu g+` for soft pieces (objective branch of the progress
+//! function (16)) and `c_i = phi_i - g+` for hard ones (constraint branch).
+
+use super::evaluate::Piece;
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
+
+/// One row `c + grad . h` of the tangent model.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Row {
+    pub c: f64,
+    pub grad: Vec<f64>,
+}
+
+/// The rows of the tangent model of `F(., kappa)` from the pieces at `kappa`.
+pub fn model_rows(pieces: &[Piece], f: f64, g: Option<f64>, mu: f64, q: usize) -> Vec<Row> {
+    let g_plus = g.unwrap_or(0.0).max(0.0);
+    // The zero branch of f = max(0, soft violations).
+    let mut rows = vec![Row {
+        c: -f - mu * g_plus,
+        grad: vec![0.0; q],
+    }];
+    for p in pieces {
+        let c = if p.hard {
+            p.value - g_plus
+        } else {
+            p.value - f - mu * g_plus
+        };
+        rows.push(Row {
+            c,
+            grad: p.grad.clone(),
+        });
+    }
+    rows
+}
+
+/// The value of the tangent model at `h`.
+pub fn model_value(rows: &[Row], h: &[f64]) -> f64 {
+    rows.iter()
+        .map(|r| r.c + r.grad.iter().zip(h).map(|(a, b)| a * b).sum::<f64>())
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// Solution of the tangent program.
+#[derive(Clone, Debug)]
+pub struct Tangent {
+    /// The step.
+    pub h: Vec<f64>,
+    /// The model value at `h` (the predicted `F(kappa + h, kappa)`; `F(kappa, kappa) = 0`).
+    pub model: f64,
+    /// Multipliers of the model rows (they sum to 1 at the optimum).
+    pub multipliers: Vec<f64>,
+}
+
+/// Solves the tangent program; `lower`/`upper` bound `h` (may be infinite).
+pub fn solve(rows: &[Row], delta: f64, lower: &[f64], upper: &[f64]) -> Result<Tangent, String> {
+    let q = lower.len();
+    let n = q + 1;
+    // Constraint rows: model rows, then finite bounds.
+    let mut a_rows: Vec<(Vec<(usize, f64)>, f64)> = rows
+        .iter()
+        .map(|r| {
+            let mut entries = vec![(0, -1.0)];
+            entries.extend(
+                r.grad
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, g)| **g != 0.0)
+                    .map(|(j, g)| (j + 1, *g)),
+            );
+            (entries, -r.c)
+        })
+        .collect();
+    for j in 0..q {
+        if upper[j].is_finite() {
+            a_rows.push((vec![(j + 1, 1.0)], upper[j]));
+        }
+        if lower[j].is_finite() {
+            a_rows.push((vec![(j + 1, -1.0)], -lower[j]));
+        }
+    }
+    let m = a_rows.len();
+    let (mut colptr, mut rowval, mut nzval) = (vec![0usize], Vec::new(), Vec::new());
+    for col in 0..n {
+        for (i, (entries, _)) in a_rows.iter().enumerate() {
+            if let Some(&(_, v)) = entries.iter().find(|(c, _)| *c == col) {
+                rowval.push(i);
+                nzval.push(v);
+            }
+        }
+        colptr.push(rowval.len());
+    }
+    let a = CscMatrix::new(m, n, colptr, rowval, nzval);
+    let b: Vec<f64> = a_rows.iter().map(|(_, b)| *b).collect();
+    let p = CscMatrix::new(
+        n,
+        n,
+        (0..=n).map(|i| i.saturating_sub(1)).collect(),
+        (1..n).collect(),
+        vec![delta; q],
+    );
+    let mut lin = vec![0.0; n];
+    lin[0] = 1.0;
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .tol_gap_abs(1e-12)
+        .tol_gap_rel(1e-12)
+        .tol_feas(1e-12)
+        .build()
+        .map_err(|e| format!("QP settings: {e:?}"))?;
+    let cones = [NonnegativeConeT(m)];
+    let mut solver =
+        DefaultSolver::new(&p, &lin, &a, &b, &cones, settings).map_err(|e| format!("QP setup: {e:?}"))?;
+    solver.solve();
+    match solver.solution.status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => {}
+        other => return Err(format!("the tangent QP was not solved ({other:?})")),
+    }
+    let h = solver.solution.x[1..].to_vec();
+    Ok(Tangent {
+        model: model_value(rows, &h),
+        multipliers: solver.solution.z[..rows.len()].to_vec(),
+        h,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rows() -> Vec<Row> {
+        vec![
+            Row {
+                c: 0.0,
+                grad: vec![1.0, 0.0],
+            },
+            Row {
+                c: -0.1,
+                grad: vec![-1.0, 2.0],
+            },
+            Row {
+                c: -0.5,
+                grad: vec![0.0, -1.0],
+            },
+        ]
+    }
+
+    /// KKT of min t + d/2 |h|^2, s.t. c_i + g_i h <= t: sum lambda = 1,
+    /// d h + sum lambda_i g_i = 0, lambda >= 0, lambda_i (c_i + g_i h - t) = 0.
+    #[test]
+    fn the_solution_satisfies_the_kkt_conditions() {
+        let inf = [f64::INFINITY; 2];
+        let r = rows();
+        let delta = 2.0;
+        let sol = solve(&r, delta, &inf.map(|x: f64| -x), &inf).unwrap();
+        let lam = &sol.multipliers;
+        assert!((lam.iter().sum::<f64>() - 1.0).abs() < 1e-8, "{lam:?}");
+        for j in 0..2 {
+            let stat = delta * sol.h[j] + lam.iter().zip(&r).map(|(l, row)| l * row.grad[j]).sum::<f64>();
+            assert!(stat.abs() < 1e-8, "stationarity {j}: {stat}");
+        }
+        for (l, row) in lam.iter().zip(&r) {
+            let slack = sol.model - (row.c + row.grad.iter().zip(&sol.h).map(|(a, b)| a * b).sum::<f64>());
+            assert!(
+                *l >= -1e-10 && (l * slack).abs() < 1e-8,
+                "complementarity: {l} * {slack}"
+            );
+        }
+        assert!(sol.model < 0.0, "a descent step: {}", sol.model);
+    }
+
+    #[test]
+    fn bounds_limit_the_step() {
+        let r = vec![Row {
+            c: 0.0,
+            grad: vec![-1.0],
+        }];
+        let sol = solve(&r, 1e-3, &[-0.2], &[0.25]).unwrap();
+        assert!((sol.h[0] - 0.25).abs() < 1e-7, "{:?}", sol.h);
+    }
+
+    #[test]
+    fn model_rows_follow_the_progress_function() {
+        let pieces = vec![
+            Piece {
+                value: 0.3,
+                grad: vec![1.0],
+                hard: false,
+            },
+            Piece {
+                value: 0.2,
+                grad: vec![2.0],
+                hard: true,
+            },
+        ];
+        // Infeasible (g = 0.2 > 0): soft rows shift by -f - mu g, hard by -g.
+        let r = model_rows(&pieces, 0.3, Some(0.2), 1.0, 1);
+        assert_eq!(r.iter().map(|r| r.c).collect::<Vec<_>>(), [-0.5, 0.3 - 0.5, 0.0]);
+        assert!((model_value(&r, &[0.0])).abs() < 1e-15, "F(kappa, kappa) = 0");
+        // Feasible: g+ = 0.
+        let r = model_rows(&pieces, 0.3, Some(-0.1), 1.0, 1);
+        assert_eq!(r[2].c, 0.2);
+    }
+}
