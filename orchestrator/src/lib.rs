@@ -11,6 +11,7 @@ pub mod controller;
 pub mod design;
 pub mod fmu;
 pub mod linearize;
+pub mod lti;
 pub mod plot;
 pub mod signal;
 pub mod simulate;

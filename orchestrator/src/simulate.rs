@@ -105,13 +105,43 @@ impl Drive<'_> {
     }
 }
 
+/// What the simulation loop steps: an FMU instance, or a linear model of one
+/// ([`crate::lti::LtiPlant`]) addressed by the same value references.
+pub trait Stepper {
+    /// Name for messages.
+    fn label(&self) -> &str;
+    /// The time of the next step.
+    fn set_communication_point(&mut self, t: f64);
+    fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), FmuError>;
+    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmuError>;
+    fn do_step(&mut self, h: f64) -> Result<(), FmuError>;
+}
+
+impl Stepper for Instance {
+    fn label(&self) -> &str {
+        Instance::label(self)
+    }
+    fn set_communication_point(&mut self, t: f64) {
+        Instance::set_communication_point(self, t)
+    }
+    fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), FmuError> {
+        Instance::get_real(self, vrs, values)
+    }
+    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmuError> {
+        Instance::set_real(self, vrs, values)
+    }
+    fn do_step(&mut self, h: f64) -> Result<(), FmuError> {
+        Instance::do_step(self, h)
+    }
+}
+
 /// Simulates an initialized instance from `setup.start_time` to `setup.stop_time`.
 ///
 /// Recorded columns: the FMU outputs, then (closed loop) the controls applied from each
 /// point on and the references, named `ref(z)`. The row at `t_k` holds the outputs at
 /// `t_k` and the inputs applied over `[t_k, t_k+1)`.
-pub fn run(
-    inst: &mut Instance,
+pub fn run<P: Stepper>(
+    inst: &mut P,
     md: &ModelDescription,
     setup: &Setup,
     drive: &Drive,
@@ -141,8 +171,8 @@ pub fn run(
     }
 }
 
-fn run_into(
-    inst: &mut Instance,
+fn run_into<P: Stepper>(
+    inst: &mut P,
     md: &ModelDescription,
     grid: &[f64],
     drive: &Drive,

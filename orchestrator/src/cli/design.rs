@@ -2,8 +2,9 @@
 
 use anyhow::{Result, anyhow, bail};
 use indicatif::{ProgressBar, ProgressStyle};
-use orchestrator::design::{Checkpoint, Evaluator, Problem, Status, optimize, report};
+use orchestrator::design::{Checkpoint, Evaluator, Problem, Record, Stage, Status, optimize, report};
 use orchestrator::fmu::Fmu;
+use serde_json::json;
 use std::path::Path;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -29,40 +30,58 @@ fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
         .map_err(|e| anyhow!("cannot start the thread pool: {e}"))
 }
 
-fn checkpoint_path(out: &Path) -> std::path::PathBuf {
-    out.join("checkpoint.json")
+/// What `checkpoint.json` holds: the stage, its state, and the rows of finished stages.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct Saved {
+    problem_sha256: String,
+    stage: usize,
+    state: Checkpoint,
+    finished: Vec<(Stage, Record)>,
+    stages: Vec<serde_json::Value>,
 }
 
-/// Runs the design loop and writes its report into `out`.
+fn stage_name(s: Stage) -> &'static str {
+    match s {
+        Stage::Linear => "linear",
+        Stage::Nonlinear => "nonlinear",
+    }
+}
+
+/// Runs the design stages and writes the report into `out`.
 pub fn design(a: DesignArgs) -> Result<()> {
     let mut problem = Problem::load(a.problem).map_err(|e| anyhow!(e))?;
     if let Some(n) = a.max_iterations {
         problem.options.max_iterations = n;
     }
     let fmu = Fmu::open(&problem.fmu)?;
-    let ev = Evaluator::new(&problem, &fmu).map_err(|e| anyhow!("{}: {e}", a.problem.display()))?;
+    let at = |e: String| anyhow!("{}: {e}", a.problem.display());
     std::fs::create_dir_all(a.out).map_err(|e| anyhow!("{}: {e}", a.out.display()))?;
+    let checkpoint = a.out.join("checkpoint.json");
     let kappa0 = problem.space.get(&problem.controller);
-    let from = if a.resume {
-        let path = checkpoint_path(a.out);
-        let text = std::fs::read_to_string(&path).map_err(|e| anyhow!("{}: {e}", path.display()))?;
-        let saved: serde_json::Value =
-            serde_json::from_str(&text).map_err(|e| anyhow!("{}: {e}", path.display()))?;
-        if saved["problem_sha256"] != serde_json::json!(problem.sha256) {
+    let mut saved = if a.resume {
+        let text =
+            std::fs::read_to_string(&checkpoint).map_err(|e| anyhow!("{}: {e}", checkpoint.display()))?;
+        let s: Saved = serde_json::from_str(&text).map_err(|e| anyhow!("{}: {e}", checkpoint.display()))?;
+        if s.problem_sha256 != problem.sha256 {
             bail!(
                 "{}: the checkpoint belongs to another version of {}",
-                path.display(),
+                checkpoint.display(),
                 a.problem.display()
             );
         }
-        serde_json::from_value::<Checkpoint>(saved["state"].clone())
-            .map_err(|e| anyhow!("{}: {e}", path.display()))?
+        s
     } else {
-        Checkpoint {
-            iteration: 0,
-            kappa: kappa0.clone(),
-            delta: problem.options.delta,
-            history: vec![],
+        Saved {
+            problem_sha256: problem.sha256.clone(),
+            stage: 0,
+            state: Checkpoint {
+                iteration: 0,
+                kappa: kappa0.clone(),
+                delta: problem.options.delta,
+                history: vec![],
+            },
+            finished: vec![],
+            stages: vec![],
         }
     };
     let lower: Vec<f64> = problem.space.vars.iter().map(|v| v.lower).collect();
@@ -77,61 +96,129 @@ pub fn design(a: DesignArgs) -> Result<()> {
             }
         });
     }
-    let bar = if a.quiet || a.json {
-        ProgressBar::hidden()
-    } else {
-        ProgressBar::new(problem.options.max_iterations as u64)
-    };
-    bar.set_style(
-        ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} {msg}")
-            .expect("valid template")
-            .progress_chars("=> "),
-    );
     let started = Instant::now();
-    let sha = problem.sha256.clone();
-    let outcome = pool(a.threads)?.install(|| {
-        optimize(
-            &ev,
-            &kappa0,
-            from,
-            &lower,
-            &upper,
-            &problem.options,
-            &stop,
-            |r, _, state| {
-                bar.set_position(r.iteration as u64);
-                bar.set_message(format!(
-                    "f {:.3e}  g {}  max violation {:.3e}  step {:.2e}  sims {}",
-                    r.f,
-                    r.g.map_or("-".into(), |g| format!("{g:.3e}")),
-                    r.max_violation,
-                    r.step_norm,
-                    r.simulations
-                ));
-                let saved = serde_json::json!({ "problem_sha256": sha, "state": state });
-                if let Err(e) = report::write_atomic(&checkpoint_path(a.out), saved.to_string().as_bytes()) {
-                    bar.println(format!("fmusyn: warning: {e}"));
-                }
-            },
-        )
-    });
-    bar.finish_and_clear();
-    let outcome = outcome.map_err(|e| anyhow!("{}: {e}", a.problem.display()))?;
-    let wall = started.elapsed().as_secs_f64();
-    let result = report::result_json(&problem, &outcome, ev.simulations(), wall);
-    report::write_all(a.out, &problem, &outcome, &result).map_err(|e| anyhow!(e))?;
+    let threads = pool(a.threads)?;
+    let stages = problem.options.stages.clone();
+    let mut last = None;
+    for (k, &stage) in stages.iter().enumerate().skip(saved.stage) {
+        let t0 = Instant::now();
+        let ev = match stage {
+            Stage::Linear => Evaluator::linear(&problem, &fmu),
+            Stage::Nonlinear => Evaluator::new(&problem, &fmu),
+        }
+        .map_err(at)?;
+        let bar = if a.quiet || a.json {
+            ProgressBar::hidden()
+        } else {
+            ProgressBar::new(problem.options.max_iterations as u64)
+        };
+        let template = format!(
+            "{} {{elapsed_precise}} [{{bar:30}}] {{pos}}/{{len}} {{msg}}",
+            stage_name(stage)
+        );
+        bar.set_style(
+            ProgressStyle::with_template(&template)
+                .expect("valid template")
+                .progress_chars("=> "),
+        );
+        let from = saved.state.clone();
+        let outcome = threads
+            .install(|| {
+                optimize(
+                    &ev,
+                    &kappa0,
+                    from,
+                    &lower,
+                    &upper,
+                    &problem.options,
+                    &stop,
+                    |r, _, state| {
+                        bar.set_position(r.iteration as u64);
+                        bar.set_message(format!(
+                            "max violation {:.3e}  f {:.3e}  g {}  step {:.2e}  sims {}",
+                            r.max_violation,
+                            r.f,
+                            r.g.map_or("-".into(), |g| format!("{g:.3e}")),
+                            r.step_norm,
+                            r.simulations
+                        ));
+                        saved.stage = k;
+                        saved.state = state.clone();
+                        if let Err(e) = serde_json::to_vec(&saved)
+                            .map_err(|e| e.to_string())
+                            .and_then(|b| report::write_atomic(&checkpoint, &b))
+                        {
+                            bar.println(format!("fmusyn: warning: {e}"));
+                        }
+                    },
+                )
+            })
+            .map_err(at)?;
+        bar.finish_and_clear();
+        let summary = json!({
+            "stage": stage, "status": outcome.status, "iterations": outcome.iterations,
+            "simulations": ev.simulations(), "wall_time_s": t0.elapsed().as_secs_f64(),
+            "max_violation": outcome.best.max_violation(),
+        });
+        if !a.quiet && !a.json {
+            println!(
+                "{} stage: {:?} after {} iterations, {} simulations, {:.2} s, max violation {:.3e}",
+                stage_name(stage),
+                outcome.status,
+                outcome.iterations,
+                ev.simulations(),
+                t0.elapsed().as_secs_f64(),
+                outcome.best.max_violation()
+            );
+        }
+        saved.stages.push(summary);
+        saved
+            .finished
+            .extend(outcome.history.iter().cloned().map(|r| (stage, r)));
+        saved.stage = k + 1;
+        saved.state = Checkpoint {
+            iteration: 0,
+            kappa: outcome.best.kappa.clone(),
+            delta: problem.options.delta,
+            history: vec![],
+        };
+        let interrupted = outcome.status == Status::Interrupted;
+        last = Some((stage, outcome, ev.simulations()));
+        if interrupted {
+            break;
+        }
+    }
+    let Some((stage, outcome, _)) = last else {
+        bail!(
+            "{}: every stage of the checkpoint is finished already",
+            checkpoint.display()
+        );
+    };
+    let simulations: u64 = saved
+        .stages
+        .iter()
+        .filter_map(|s| s["simulations"].as_u64())
+        .sum();
+    let mut result = report::result_json(
+        &problem,
+        &outcome,
+        simulations as usize,
+        started.elapsed().as_secs_f64(),
+    );
+    result["stage"] = json!(stage);
+    result["stages"] = json!(saved.stages);
+    report::write_all(a.out, &problem, &outcome, &saved.finished, &result).map_err(|e| anyhow!(e))?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&result)?);
     } else if !a.quiet {
         print!("{}", report::table(&report::constraints(&problem, &outcome.best)));
         println!(
-            "{:?} after {} iterations, {} simulations, {:.2} s: max violation {:.3e} (start {:.3e}); report in {}",
+            "{:?}: max violation {:.3e} (start {:.3e}), {} simulations, {:.2} s; report in {}",
             outcome.status,
-            outcome.iterations,
-            ev.simulations(),
-            wall,
             outcome.best.max_violation(),
             outcome.initial.max_violation(),
+            simulations,
+            started.elapsed().as_secs_f64(),
             a.out.display()
         );
     }
@@ -144,7 +231,7 @@ pub fn design(a: DesignArgs) -> Result<()> {
     Ok(())
 }
 
-/// Re-evaluates a design from scratch and prints every constraint.
+/// Re-evaluates a design from scratch on the FMU and prints every constraint.
 pub fn check(problem: &Path, design: &Path, json: bool) -> Result<()> {
     let problem = Problem::load(problem).map_err(|e| anyhow!(e))?;
     let kappa = report::read_design(&problem, design).map_err(|e| anyhow!(e))?;
@@ -155,7 +242,7 @@ pub fn check(problem: &Path, design: &Path, json: bool) -> Result<()> {
         .map_err(|e| anyhow!("{}: {e}", problem.path.display()))?;
     let rows = report::constraints(&problem, &point);
     if json {
-        let v = serde_json::json!({
+        let v = json!({
             "f": point.f, "g": point.g, "max_violation": point.max_violation(),
             "feasible": point.g.is_none_or(|g| g <= 0.0), "constraints": rows,
         });

@@ -15,8 +15,8 @@ mod space;
 mod tangent;
 
 pub use envelope::{Violation, signal_values};
-pub use evaluate::{Evaluator, Piece, Point};
+pub use evaluate::{Evaluator, Piece, Point, Sensitivities};
 pub use optimizer::{Checkpoint, Outcome, Record, Status, optimize, progress};
-pub use problem::{Envelope, Options, Problem, Scenario, SignalRef};
+pub use problem::{Envelope, Options, Problem, Scenario, SignalRef, Stage};
 pub use space::{DesignSpace, DesignVar, Gain};
 pub use tangent::{Row, Tangent, model_rows, model_value, solve};

@@ -214,3 +214,51 @@ pub fn optimize(
         iterations: it,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn point(f: f64, g: Option<f64>) -> Point {
+        Point {
+            kappa: vec![],
+            responses: vec![],
+            violations: vec![],
+            f,
+            g,
+        }
+    }
+
+    #[test]
+    fn progress_is_zero_at_the_current_point() {
+        for (f, g) in [(0.3, Some(0.2)), (0.3, Some(-0.1)), (0.0, None)] {
+            assert_eq!(progress(f, g, &point(f, g), 1.0), 0.0);
+        }
+    }
+
+    #[test]
+    fn phase_one_reduces_the_hard_violation() {
+        let old = point(0.5, Some(0.2));
+        // The hard violation falls while the objective rises by less than mu g+: progress.
+        assert!(progress(0.6, Some(0.1), &old, 1.0) < 0.0);
+        // The objective may not rise by more than mu g+ = 0.2.
+        assert!(progress(0.75, Some(0.1), &old, 1.0) > 0.0);
+    }
+
+    #[test]
+    fn phase_two_keeps_feasibility() {
+        let old = point(0.5, Some(-0.1));
+        assert!(
+            progress(0.4, Some(-0.05), &old, 1.0) < 0.0,
+            "lower f, still feasible"
+        );
+        assert!(
+            progress(0.4, Some(0.01), &old, 1.0) > 0.0,
+            "leaving the feasible set is no progress"
+        );
+        assert!(
+            (progress(0.4, None, &point(0.5, None), 1.0) + 0.1).abs() < 1e-15,
+            "no hard constraints: f(new) - f(old)"
+        );
+    }
+}

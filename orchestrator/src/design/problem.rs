@@ -120,6 +120,17 @@ pub struct Options {
     pub central_differences: bool,
     /// Local maxima of each envelope's violation kept in the tangent program.
     pub samples_per_envelope: usize,
+    /// The stages run in order, each starting from the previous one's result:
+    /// `"linear"` (the FMU's linearization per variant) and `"nonlinear"` (the FMU).
+    pub stages: Vec<Stage>,
+}
+
+/// What a design stage simulates.
+#[derive(Clone, Copy, Debug, Deserialize, serde::Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum Stage {
+    Linear,
+    Nonlinear,
 }
 
 impl Default for Options {
@@ -134,6 +145,7 @@ impl Default for Options {
             model_tolerance: 1e-12,
             central_differences: false,
             samples_per_envelope: 12,
+            stages: vec![Stage::Nonlinear],
         }
     }
 }
@@ -356,6 +368,9 @@ impl Problem {
         let o = &file.options;
         if !(o.beta > 0.0 && o.beta < 1.0 && o.gamma > 0.0 && o.gamma < 1.0 && o.mu > 0.0 && o.delta > 0.0) {
             return Err("options: need 0 < beta < 1, 0 < gamma < 1, mu > 0, delta > 0".into());
+        }
+        if o.stages.is_empty() {
+            return Err("options.stages is empty".into());
         }
         Ok(Problem {
             path: path.to_path_buf(),

@@ -5,7 +5,7 @@
 use super::envelope::signal_values;
 use super::evaluate::Point;
 use super::optimizer::{Outcome, Record};
-use super::problem::{Envelope, Problem};
+use super::problem::{Envelope, Problem, Stage};
 use crate::plot::{Panel, write_svg};
 use serde_json::{Value, json};
 use std::path::Path;
@@ -100,15 +100,19 @@ pub fn read_design(problem: &Problem, path: &Path) -> Result<Vec<f64>, String> {
         .collect()
 }
 
-/// Writes `history.csv`.
-pub fn write_history(path: &Path, history: &[Record]) -> Result<(), String> {
+/// Writes `history.csv`: one row per iteration of every stage.
+pub fn write_history(path: &Path, history: &[(Stage, Record)]) -> Result<(), String> {
     use std::fmt::Write;
-    let mut s = String::from("iteration,f,g,max_violation,step_norm,xi,delta,simulations,time_s\n");
-    for r in history {
+    let mut s = String::from("stage,iteration,f,g,max_violation,step_norm,xi,delta,simulations,time_s\n");
+    for (stage, r) in history {
         let g = r.g.map_or(String::new(), |g| format!("{g:?}"));
+        let stage = serde_json::to_value(stage)
+            .ok()
+            .and_then(|v| v.as_str().map(str::to_owned))
+            .unwrap_or_default();
         let _ = writeln!(
             s,
-            "{},{:?},{g},{:?},{:?},{:?},{:?},{},{:?}",
+            "{stage},{},{:?},{g},{:?},{:?},{:?},{:?},{},{:?}",
             r.iteration, r.f, r.max_violation, r.step_norm, r.xi, r.delta, r.simulations, r.time_s
         );
     }
@@ -163,11 +167,17 @@ fn envelope_panel(
 }
 
 /// Writes `result.json`, `history.csv`, `scenario_<name>.svg` and `convergence.svg`.
-pub fn write_all(dir: &Path, problem: &Problem, outcome: &Outcome, result: &Value) -> Result<(), String> {
+pub fn write_all(
+    dir: &Path,
+    problem: &Problem,
+    outcome: &Outcome,
+    history: &[(Stage, Record)],
+    result: &Value,
+) -> Result<(), String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let text = serde_json::to_string_pretty(result).map_err(|e| e.to_string())?;
     write_atomic(&dir.join("result.json"), text.as_bytes())?;
-    write_history(&dir.join("history.csv"), &outcome.history)?;
+    write_history(&dir.join("history.csv"), history)?;
     for (s, scenario) in problem.scenarios.iter().enumerate() {
         let panels = scenario
             .envelopes
@@ -182,30 +192,32 @@ pub fn write_all(dir: &Path, problem: &Problem, outcome: &Outcome, result: &Valu
             )?;
         }
     }
+    // One line per stage, iterations counted across stages.
     let log = |v: f64| v.max(1e-16).log10();
+    let mut lines: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
+    for (k, (stage, r)) in history.iter().enumerate() {
+        let name = format!(
+            "max violation ({})",
+            serde_json::to_value(stage)
+                .ok()
+                .and_then(|v| v.as_str().map(str::to_owned))
+                .unwrap_or_default()
+        );
+        if lines.last().is_none_or(|l| l.0 != name) {
+            lines.push((name.clone(), Vec::new()));
+        }
+        lines
+            .last_mut()
+            .expect("pushed")
+            .1
+            .push((k as f64, log(r.max_violation)));
+    }
     let conv = Panel {
         title: "convergence".into(),
-        y_label: "log10".into(),
-        lines: vec![
-            (
-                "max violation".into(),
-                outcome
-                    .history
-                    .iter()
-                    .map(|r| (r.iteration as f64, log(r.max_violation)))
-                    .collect(),
-            ),
-            (
-                "f (soft)".into(),
-                outcome
-                    .history
-                    .iter()
-                    .map(|r| (r.iteration as f64, log(r.f)))
-                    .collect(),
-            ),
-        ],
+        y_label: "log10 of the largest violation".into(),
+        lines,
     };
-    write_svg(&dir.join("convergence.svg"), &[conv], "iteration")
+    write_svg(&dir.join("convergence.svg"), &[conv], "iteration (all stages)")
 }
 
 /// Writes a file so that a reader never sees it half written: temporary file, fsync, rename.

@@ -1,0 +1,286 @@
+//! The design loop end to end: a PI loop on the C test FMU, the launcher problem of seed
+//! 002 from its documented start, finite-difference sensitivities against an accurate
+//! reference, determinism across thread counts, and resuming a checkpointed run.
+
+use fmusyn_tests::{fmu, fmusyn, lag_fmu, workspace};
+use orchestrator::design::{Evaluator, Problem, SignalRef};
+use orchestrator::fmu::Fmu;
+use std::path::{Path, PathBuf};
+
+const PI: &str = r#"
+[plant]
+fmu = "Lag.fmu"
+
+[controller]
+controls = ["u"]
+regulated = ["y"]
+measured = ["y"]
+ki = [[0.5]]
+kx = [[0.0]]
+bounds = { "ki[1,1]" = [0.0, 20.0], "kx[1,1]" = [-5.0, 5.0] }
+
+[[scenario]]
+name = "step"
+stop_time = 4.0
+step = 0.01
+references = { y = { kind = "step", amplitude = 1.0 } }
+
+[[scenario.envelope]]
+signal = "y"
+upper = [[0.0, 1.05]]
+lower = [[1.0, 0.9], [2.0, 0.98]]
+
+[[scenario.envelope]]
+signal = "u"
+hard = true
+upper = [[0.0, 3.0]]
+lower = [[0.0, -3.0]]
+"#;
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+fn ok(dir: &Path, args: &[&str]) -> String {
+    let o = fmusyn(dir, args);
+    assert!(
+        o.status.success(),
+        "fmusyn {args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// The launcher problem, pointed at the FMU the tests built.
+fn launcher_problem(dir: &Path) -> PathBuf {
+    let text = std::fs::read_to_string(workspace().join("models/launcher/problems/tracking.toml")).unwrap();
+    let text = text.replace(
+        "../../../target/fmu/Launcher.fmu",
+        fmu("Launcher").to_str().unwrap(),
+    );
+    let path = dir.join("tracking.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn a_pi_loop_on_a_foreign_fmu_meets_its_envelopes() {
+    let (dir, _) = lag_fmu(&[]);
+    std::fs::write(dir.path().join("pi.toml"), PI).unwrap();
+    let summary = ok(dir.path(), &["design", "pi.toml", "--out", "out"]);
+    assert!(summary.contains("Solved"), "{summary}");
+    let r = json(&dir.path().join("out/result.json"));
+    for key in [
+        "design",
+        "f",
+        "g",
+        "max_violation",
+        "feasible",
+        "constraints",
+        "iterations",
+        "simulations",
+        "wall_time_s",
+        "problem_sha256",
+    ] {
+        assert!(r.get(key).is_some(), "result.json lacks {key}");
+    }
+    assert_eq!(r["max_violation"], 0.0);
+    assert_eq!(r["feasible"], true);
+    assert!(
+        r["initial"]["max_violation"].as_f64().unwrap() > 0.5,
+        "the start violates the envelope"
+    );
+    for f in [
+        "history.csv",
+        "scenario_step.svg",
+        "convergence.svg",
+        "checkpoint.json",
+    ] {
+        assert!(dir.path().join("out").join(f).exists(), "{f} missing");
+    }
+    let check = ok(
+        dir.path(),
+        &["check", "pi.toml", "--design", "out/result.json", "--json"],
+    );
+    let c: serde_json::Value = serde_json::from_str(&check).unwrap();
+    assert_eq!(c["max_violation"], 0.0, "an independent re-evaluation agrees");
+    assert_eq!(c["constraints"].as_array().unwrap().len(), 2);
+}
+
+#[test]
+fn resuming_a_checkpoint_reaches_the_uninterrupted_result() {
+    let (dir, _) = lag_fmu(&[]);
+    std::fs::write(dir.path().join("pi.toml"), PI).unwrap();
+    ok(dir.path(), &["design", "pi.toml", "--out", "full", "--quiet"]);
+    ok(
+        dir.path(),
+        &[
+            "design",
+            "pi.toml",
+            "--out",
+            "part",
+            "--quiet",
+            "--max-iterations",
+            "3",
+        ],
+    );
+    let part = json(&dir.path().join("part/result.json"));
+    assert_eq!(part["status"], "max_iterations");
+    ok(
+        dir.path(),
+        &["design", "pi.toml", "--out", "part", "--quiet", "--resume"],
+    );
+    let (a, b) = (
+        json(&dir.path().join("full/result.json")),
+        json(&dir.path().join("part/result.json")),
+    );
+    assert_eq!(a["design"], b["design"], "bit-identical design");
+    assert_eq!(
+        (a["iterations"].clone(), a["f"].clone()),
+        (b["iterations"].clone(), b["f"].clone())
+    );
+    // A changed problem file is refused.
+    std::fs::write(dir.path().join("pi.toml"), PI.replace("1.05", "1.06")).unwrap();
+    let o = fmusyn(dir.path(), &["design", "pi.toml", "--out", "part", "--resume"]);
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("another version"));
+}
+
+#[test]
+fn the_launcher_design_reaches_the_seed_violation_from_the_documented_start() {
+    let dir = tempfile::tempdir().unwrap();
+    let problem = launcher_problem(dir.path());
+    let p = problem.to_str().unwrap();
+    // Controller (26) meets the envelopes.
+    let c26 = workspace().join("models/launcher/problems/controller26.json");
+    let check: serde_json::Value = serde_json::from_str(&ok(
+        dir.path(),
+        &["check", p, "--design", c26.to_str().unwrap(), "--json"],
+    ))
+    .unwrap();
+    assert_eq!(
+        check["max_violation"], 0.0,
+        "controller (26) against the bundled envelopes"
+    );
+    ok(dir.path(), &["design", p, "--out", "out", "--quiet"]);
+    let r = json(&dir.path().join("out/result.json"));
+    let stages = r["stages"].as_array().unwrap();
+    assert_eq!(stages.len(), 2);
+    assert_eq!(
+        (stages[0]["stage"].as_str(), stages[1]["stage"].as_str()),
+        (Some("linear"), Some("nonlinear"))
+    );
+    assert!(
+        r["initial"]["max_violation"].as_f64().unwrap() > 1e-3,
+        "the documented start violates the envelopes"
+    );
+    let v = r["max_violation"].as_f64().unwrap();
+    assert!(v <= 2e-4, "max violation {v} (seed 002: below 2e-4)");
+    eprintln!(
+        "launcher: max violation {v:e} after {} linear + {} nonlinear iterations",
+        stages[0]["iterations"], stages[1]["iterations"]
+    );
+}
+
+#[test]
+fn forward_differences_match_richardson_extrapolated_central_differences() {
+    let dir = tempfile::tempdir().unwrap();
+    let problem = Problem::load(&launcher_problem(dir.path())).unwrap();
+    let fmu = Fmu::open(&problem.fmu).unwrap();
+    let ev = Evaluator::new(&problem, &fmu).unwrap();
+    let kappa = problem.space.get(&problem.controller);
+    let sens = ev.sensitivities(&kappa).unwrap();
+    let mut worst = 0.0f64;
+    for (s, signal) in [(0, "theta"), (0, "beta_z"), (2, "phi"), (1, "psi")] {
+        let sig = SignalRef {
+            column: signal.into(),
+            rate: false,
+        };
+        let j_of = |z: &str| problem.space.names().iter().position(|n| *n == z).unwrap();
+        for name in ["ki[1,1]", "kx[1,2]", "ki[2,2]", "kx[2,3]", "kx[3,6]", "ki[3,3]"] {
+            let j = j_of(name);
+            let fd = sens.derivative(s, &sig, j).unwrap();
+            let central = |h: f64| -> Vec<f64> {
+                let (mut kp, mut km) = (kappa.clone(), kappa.clone());
+                kp[j] += h;
+                km[j] -= h;
+                let col = |t: &orchestrator::trajectory::Trajectory| -> Vec<f64> {
+                    t.column(t.index(signal).unwrap()).collect()
+                };
+                let (zp, zm) = (
+                    col(&ev.simulate(s, &kp).unwrap()),
+                    col(&ev.simulate(s, &km).unwrap()),
+                );
+                zp.iter().zip(&zm).map(|(p, m)| (p - m) / (2.0 * h)).collect()
+            };
+            let h = 1e-3 * kappa[j].abs().max(1.0);
+            let (d1, d2) = (central(h), central(h / 2.0));
+            let reference: Vec<f64> = d1.iter().zip(&d2).map(|(a, b)| (4.0 * b - a) / 3.0).collect();
+            let scale = reference.iter().map(|v| v.abs()).fold(0.0, f64::max);
+            if scale == 0.0 {
+                assert!(
+                    fd.iter().all(|v| v.abs() < 1e-9),
+                    "{signal} / {name}: decoupled, so zero"
+                );
+                continue;
+            }
+            let err = fd
+                .iter()
+                .zip(&reference)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max)
+                / scale;
+            worst = worst.max(err);
+            // Error model of forward differences with h = 1e-7: truncation h |z''| / 2 plus
+            // rounding 2 * noise / h with noise near 1e-14 |z|; both stay below 1e-6 of
+            // the largest sensitivity (about 3e-7 measured).
+            assert!(err < 1e-6, "d {signal} / d {name}: relative error {err:e}");
+        }
+    }
+    eprintln!("largest relative error of the forward-difference sensitivities: {worst:e}");
+}
+
+#[test]
+fn sensitivities_are_bit_identical_serial_and_parallel() {
+    let dir = tempfile::tempdir().unwrap();
+    let problem = Problem::load(&launcher_problem(dir.path())).unwrap();
+    let fmu = Fmu::open(&problem.fmu).unwrap();
+    let kappa = problem.space.get(&problem.controller);
+    let run = |threads: usize| {
+        let ev = Evaluator::new(&problem, &fmu).unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let s = pool.install(|| ev.sensitivities(&kappa)).unwrap();
+        (s.nominal, s.perturbed)
+    };
+    assert_eq!(run(1), run(2));
+}
+
+#[test]
+fn problem_file_errors_name_file_key_and_line() {
+    let (dir, _) = lag_fmu(&[]);
+    std::fs::write(
+        dir.path().join("bad.toml"),
+        PI.replace("signal = \"u\"", "signal = \"rate(y)\""),
+    )
+    .unwrap();
+    let o = fmusyn(dir.path(), &["design", "bad.toml"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        err.contains("bad.toml: line 25") && err.contains("rate() applies to controls"),
+        "{err}"
+    );
+    assert_eq!(err.trim_end().lines().count(), 1);
+    std::fs::write(
+        dir.path().join("bad.toml"),
+        PI.replace("signal = \"u\"", "signal = \"nosuch\""),
+    )
+    .unwrap();
+    let err = String::from_utf8_lossy(&fmusyn(dir.path(), &["design", "bad.toml"]).stderr).into_owned();
+    assert!(
+        err.contains("bad.toml") && err.contains("'nosuch' is neither an output"),
+        "{err}"
+    );
+}
