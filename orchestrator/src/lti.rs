@@ -92,6 +92,7 @@ impl LtiModel {
             y: DVector::from_column_slice(&self.lin.y0),
             y_stale: false,
             next: DVector::zeros(self.lin.states.len()),
+            current: None,
         }
     }
 
@@ -111,6 +112,9 @@ pub struct LtiPlant {
     y: DVector<f64>,
     y_stale: bool,
     next: DVector<f64>,
+    /// The discretization of the last step size, so the shared cache is locked only when
+    /// the step changes.
+    current: Option<(u64, Discrete)>,
 }
 
 impl LtiPlant {
@@ -159,7 +163,11 @@ impl Stepper for LtiPlant {
     }
 
     fn do_step(&mut self, h: f64) -> Result<(), FmuError> {
-        let d = self.model.discretized(h);
+        if self.current.as_ref().map(|c| c.0) != Some(h.to_bits()) {
+            self.current = Some((h.to_bits(), self.model.discretized(h)));
+        }
+        // Borrowed, not cloned: an Arc clone per step would bounce its count between threads.
+        let d = &self.current.as_ref().expect("set above").1;
         self.next.gemv(1.0, &d.0, &self.x, 0.0);
         self.next.gemv(1.0, &d.1, &self.du, 1.0);
         std::mem::swap(&mut self.x, &mut self.next);

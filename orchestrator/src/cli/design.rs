@@ -157,7 +157,7 @@ pub fn design(a: DesignArgs) -> Result<()> {
         bar.finish_and_clear();
         let summary = json!({
             "stage": stage, "status": outcome.status, "iterations": outcome.iterations,
-            "simulations": ev.simulations(), "wall_time_s": t0.elapsed().as_secs_f64(),
+            "simulations": ev.simulations(), "wall_time_s": t0.elapsed().as_secs_f64(), "timing": outcome.timing,
             "max_violation": outcome.best.max_violation(),
         });
         if !a.quiet && !a.json {

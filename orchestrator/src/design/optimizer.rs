@@ -46,6 +46,16 @@ pub struct Record {
     pub time_s: f64,
 }
 
+/// Where the wall time of a run went.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Timing {
+    /// Simulations (responses, sensitivities, line-search trials).
+    pub simulation_s: f64,
+    /// Tangent programs.
+    pub qp_s: f64,
+    pub total_s: f64,
+}
+
 /// The outcome of a run.
 pub struct Outcome {
     pub status: Status,
@@ -53,6 +63,7 @@ pub struct Outcome {
     pub best: Point,
     pub history: Vec<Record>,
     pub iterations: usize,
+    pub timing: Timing,
 }
 
 /// Progress function `F(new, old)`.
@@ -97,12 +108,16 @@ pub fn optimize(
     let sim_offset = from.history.last().map_or(0, |r| r.simulations);
     let q = initial.len();
     let mut delta = from.delta;
+    let (mut sim_s, mut qp_s) = (0.0, 0.0);
+    let timed = |acc: &mut f64, t: Instant| *acc += t.elapsed().as_secs_f64();
+    let t = Instant::now();
     let (mut point, mut pieces) = ev.linearize(&from.kappa)?;
     let initial = if from.kappa == initial {
         point.clone()
     } else {
         ev.evaluate(initial)?
     };
+    timed(&mut sim_s, t);
     let record = |it: usize, p: &Point, step: f64, xi: f64, delta: f64| Record {
         iteration: it,
         f: p.f,
@@ -146,7 +161,9 @@ pub fn optimize(
         let mut accepted = None;
         let mut vanished = false;
         for _retry in 0..6 {
+            let t = Instant::now();
             let tangent = solve(&rows, delta, &lo, &hi)?;
+            timed(&mut qp_s, t);
             let theta = tangent.model;
             let step = norm(&tangent.h);
             if step <= o.step_tolerance * (1.0 + norm(&point.kappa)) || theta >= -o.model_tolerance {
@@ -162,7 +179,10 @@ pub fn optimize(
                     .map(|(k, h)| k + xi * h)
                     .collect();
                 // A failed simulation (NaN, FMU error) counts as no decrease: backtrack.
-                if let Ok(p) = ev.evaluate(&trial)
+                let t = Instant::now();
+                let evaluated = ev.evaluate(&trial);
+                timed(&mut sim_s, t);
+                if let Ok(p) = evaluated
                     && progress(p.f, p.g, &point, o.mu) <= o.gamma * xi * theta
                 {
                     accepted = Some((trial, xi, step * xi));
@@ -189,7 +209,9 @@ pub fn optimize(
             (delta / xi).min(1e8)
         };
         it += 1;
+        let t = Instant::now();
         (point, pieces) = ev.linearize(&kappa)?;
+        timed(&mut sim_s, t);
         let r = record(it, &point, step, xi, delta);
         history.push(r.clone());
         observe(
@@ -206,12 +228,18 @@ pub fn optimize(
     if point.max_violation() == 0.0 {
         status = Status::Solved;
     }
+    let timing = Timing {
+        simulation_s: sim_s,
+        qp_s,
+        total_s: start.elapsed().as_secs_f64(),
+    };
     Ok(Outcome {
         status,
         initial,
         best: point,
         history,
         iterations: it,
+        timing,
     })
 }
 

@@ -1,0 +1,98 @@
+//! `cargo bench -p fmusyn-tests --bench design_launcher`: the launcher design of
+//! `models/launcher/problems/tracking.toml` timed in one run: the linear stage, the
+//! nonlinear stage from its result, and the nonlinear design straight from the documented
+//! start, each with 1 and 2 worker threads; wall time, iterations, simulations, and the
+//! split between simulation, tangent QP and the rest.
+
+use fmusyn_tests::{fmu, workspace};
+use orchestrator::design::{Checkpoint, Evaluator, Outcome, Problem, optimize};
+use orchestrator::fmu::Fmu;
+use std::sync::atomic::AtomicBool;
+
+fn problem() -> Problem {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(workspace().join("models/launcher/problems/tracking.toml")).unwrap();
+    let path = dir.path().join("tracking.toml");
+    std::fs::write(
+        &path,
+        text.replace(
+            "../../../target/fmu/Launcher.fmu",
+            fmu("Launcher").to_str().unwrap(),
+        ),
+    )
+    .unwrap();
+    Problem::load(&path).unwrap()
+}
+
+fn run(p: &Problem, fmu: &Fmu, linear: bool, from: &[f64], threads: usize) -> (Outcome, usize) {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    let ev = if linear {
+        Evaluator::linear(p, fmu)
+    } else {
+        Evaluator::new(p, fmu)
+    }
+    .unwrap();
+    let lower: Vec<f64> = p.space.vars.iter().map(|v| v.lower).collect();
+    let upper: Vec<f64> = p.space.vars.iter().map(|v| v.upper).collect();
+    let start = Checkpoint {
+        iteration: 0,
+        kappa: from.to_vec(),
+        delta: p.options.delta,
+        history: vec![],
+    };
+    let stop = AtomicBool::new(false);
+    let outcome = pool
+        .install(|| optimize(&ev, from, start, &lower, &upper, &p.options, &stop, |_, _, _| {}))
+        .unwrap();
+    (outcome, ev.simulations())
+}
+
+fn main() {
+    let p = problem();
+    let fmu = Fmu::open(&p.fmu).unwrap();
+    let kappa0 = p.space.get(&p.controller);
+    println!(
+        "launcher tracking design ({} gains, {} scenarios)",
+        kappa0.len(),
+        p.scenarios.len()
+    );
+    println!(
+        "{:<34} {:>7} {:>10} {:>6} {:>11} {:>9} {:>8} {:>8} {:>13}",
+        "stage", "threads", "wall (s)", "iter", "simulations", "sim (s)", "QP (s)", "other", "max violation"
+    );
+    let (lin, _) = run(&p, &fmu, true, &kappa0, 1);
+    let kappa_lin = lin.best.kappa.clone();
+    let cases: [(&str, bool, &[f64]); 3] = [
+        ("linear, from the documented start", true, &kappa0),
+        ("nonlinear, from the linear result", false, &kappa_lin),
+        ("nonlinear, from the documented start", false, &kappa0),
+    ];
+    for (name, linear, from) in cases {
+        let mut walls = Vec::new();
+        for threads in [1, 2] {
+            // Best of three.
+            let (o, sims) = (0..3)
+                .map(|_| run(&p, &fmu, linear, from, threads))
+                .min_by(|a, b| a.0.timing.total_s.total_cmp(&b.0.timing.total_s))
+                .unwrap();
+            let t = o.timing;
+            walls.push(t.total_s);
+            println!(
+                "{:<34} {:>7} {:>10.3} {:>6} {:>11} {:>9.3} {:>8.4} {:>8.4} {:>13.3e}",
+                name,
+                threads,
+                t.total_s,
+                o.iterations,
+                sims,
+                t.simulation_s,
+                t.qp_s,
+                t.total_s - t.simulation_s - t.qp_s,
+                o.best.max_violation()
+            );
+        }
+        println!("{:<34} speed-up 1 -> 2 threads: {:.2}x", "", walls[0] / walls[1]);
+    }
+}
