@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Builds every plant FMU and the fmusyn binary, then runs the bundled default problem:
-# the VLS launcher in closed loop with controller (26) of seed 002, one-degree steps on
-# theta, psi and phi. Writes out/launcher/step_<angle>.csv and out/launcher/steps.svg.
+# the tracking and decoupling design of the VLS launcher (seed 002, section 4.1) from its
+# documented start, linear stage then nonlinear, with its report in out/launcher-design/;
+# and the launcher in closed loop with the seed's controller (26), one-degree steps on
+# theta, psi and phi, in out/launcher/step_<angle>.csv and out/launcher/steps.svg.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -22,3 +24,6 @@ done
     --columns theta,psi,phi --scale 57.29577951308232 --y-label "angle (deg)" \
     --output "$out/steps.svg"
 echo "wrote $out/step_theta.csv, $out/step_psi.csv, $out/step_phi.csv and $out/steps.svg"
+
+"$fmusyn" design models/launcher/problems/tracking.toml --out out/launcher-design
+"$fmusyn" check models/launcher/problems/tracking.toml --design out/launcher-design/result.json

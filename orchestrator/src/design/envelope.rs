@@ -21,6 +21,17 @@ pub fn signal_values(traj: &Trajectory, signal: &SignalRef) -> Result<(Vec<f64>,
     Ok((traj.time[..n].to_vec(), rate))
 }
 
+/// The value of a constrained signal at sample `k` (as in [`signal_values`], without
+/// copying the column).
+pub fn signal_at(traj: &Trajectory, column: usize, rate: bool, k: usize) -> f64 {
+    let row = |i: usize| traj.row(i)[column];
+    if rate {
+        (row(k + 1) - row(k)) / (traj.time[k + 1] - traj.time[k])
+    } else {
+        row(k)
+    }
+}
+
 /// The signed violation `psi_k = max(z_k - upper(t_k), lower(t_k) - z_k)` (negative
 /// inside the envelope) and which side is active: +1 upper, -1 lower.
 #[derive(Clone, Debug, PartialEq)]

@@ -12,7 +12,7 @@
 //! is smallest, about 3e-7 of the sensitivity. Every simulation is independent and
 //! deterministic, so serial and parallel runs give the same bits.
 
-use super::envelope::{Violation, signal_values};
+use super::envelope::{Violation, signal_at, signal_values};
 use super::problem::{Problem, SignalRef};
 use crate::controller::IntegralController;
 use crate::fmu::{Fmu, Instance, Kind};
@@ -67,19 +67,34 @@ pub struct Sensitivities {
 }
 
 impl Sensitivities {
+    /// The response of scenario `s` with variable `j` perturbed by `+h_j` (or `-h_j`).
+    fn perturbed(&self, s: usize, j: usize, minus: bool) -> &Trajectory {
+        let q = self.steps.len();
+        if self.central {
+            &self.perturbed[s * 2 * q + 2 * j + minus as usize]
+        } else {
+            &self.perturbed[s * q + j]
+        }
+    }
+
+    /// `d signal / d kappa_j` of scenario `s` at sample `k`.
+    pub fn derivative_at(&self, s: usize, signal: &SignalRef, j: usize, k: usize) -> Result<f64, String> {
+        let column = self.nominal[s]
+            .index(&signal.column)
+            .ok_or_else(|| format!("no signal '{}' in the closed-loop response", signal.column))?;
+        let at = |t: &Trajectory| signal_at(t, column, signal.rate, k);
+        let h = self.steps[j];
+        Ok(if self.central {
+            (at(self.perturbed(s, j, false)) - at(self.perturbed(s, j, true))) / (2.0 * h)
+        } else {
+            (at(self.perturbed(s, j, false)) - at(&self.nominal[s])) / h
+        })
+    }
+
     /// `d signal / d kappa_j` on the grid of scenario `s`.
     pub fn derivative(&self, s: usize, signal: &SignalRef, j: usize) -> Result<Vec<f64>, String> {
-        let q = self.steps.len();
-        let h = self.steps[j];
-        if self.central {
-            let (_, zp) = signal_values(&self.perturbed[s * 2 * q + 2 * j], signal)?;
-            let (_, zm) = signal_values(&self.perturbed[s * 2 * q + 2 * j + 1], signal)?;
-            Ok(zp.iter().zip(&zm).map(|(p, m)| (p - m) / (2.0 * h)).collect())
-        } else {
-            let (_, z0) = signal_values(&self.nominal[s], signal)?;
-            let (_, zp) = signal_values(&self.perturbed[s * q + j], signal)?;
-            Ok(zp.iter().zip(&z0).map(|(p, z)| (p - z) / h).collect())
-        }
+        let n = self.nominal[s].len() - signal.rate as usize;
+        (0..n).map(|k| self.derivative_at(s, signal, j, k)).collect()
     }
 }
 
@@ -301,11 +316,10 @@ impl<'a> Evaluator<'a> {
         for (s, scenario) in self.problem.scenarios.iter().enumerate() {
             for (e, env) in scenario.envelopes.iter().enumerate() {
                 let v = &point.violations[s][e];
-                let dz = (0..kappa.len())
-                    .map(|j| sens.derivative(s, &env.signal, j))
-                    .collect::<Result<Vec<_>, _>>()?;
                 for i in v.samples(k) {
-                    let grad = dz.iter().map(|d| v.side[i] * d[i]).collect();
+                    let grad = (0..kappa.len())
+                        .map(|j| Ok(v.side[i] * sens.derivative_at(s, &env.signal, j, i)?))
+                        .collect::<Result<Vec<_>, String>>()?;
                     pieces.push(Piece {
                         value: v.psi[i],
                         grad,
