@@ -1,17 +1,42 @@
-//! Static output feedback with integral action (Figure 4 of Simoes, Apkarian and Noll):
-//! `u = Ki * xi + Kx * y`, with `xi` the integral of the tracking error `r - z`.
+//! Structured controllers acting at communication points with sample and hold.
 //!
-//! Discretization: the controller acts at communication points `t_k` with sample and
-//! hold. It reads `y_k`, `z_k` from the FMU, applies `u_k = Ki xi_k + Kx y_k` over
-//! `[t_k, t_k+1)`, then integrates the error by forward Euler:
-//! `xi_k+1 = xi_k + (t_k+1 - t_k) (r(t_k) - z_k)`, with `xi_0 = 0`.
+//! The general form is a fixed-order state-space controller of order `k` driven by the
+//! tracking errors and the measurements, `v = [r - z; y]`:
+//!
+//! ```text
+//! u_k    = C_K xK_k + D_K v_k                      (applied over [t_k, t_k+1))
+//! xK_k+1 = xK_k + (t_k+1 - t_k) (A_K xK_k + B_K v_k),  xK_0 = 0   (forward Euler)
+//! ```
+//!
+//! Static output feedback with integral action (Figure 4 of Simoes, Apkarian and Noll),
+//! `u = Ki * integral(r - z) + Kx * y`, is the special case `k = dim z`, `A_K = 0`,
+//! `B_K = [I 0]`, `C_K = Ki`, `D_K = [0 Kx]`: the controller reads `y_k`, `z_k`, applies
+//! `u_k = Ki xi_k + Kx y_k` and integrates the error, `xi_k+1 = xi_k + h (r(t_k) - z_k)`.
 
 use nalgebra::{DMatrix, DVector};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::Path;
 
-/// The controller file (TOML), as written by a user.
+/// Gain matrices as written: either `ki` and `kx` (integral form) or `ak`, `bk`, `ck`,
+/// `dk` (state-space form), rows as arrays.
+#[derive(Clone, Debug, Default, Deserialize)]
+pub struct Gains {
+    /// Integral gains, one row per control, one column per regulated output.
+    pub ki: Option<Vec<Vec<f64>>>,
+    /// Proportional gains, one row per control, one column per measurement.
+    pub kx: Option<Vec<Vec<f64>>>,
+    /// State-space form: `k x k`.
+    pub ak: Option<Vec<Vec<f64>>>,
+    /// `k x (dim z + dim y)`, acting on `[r - z; y]`.
+    pub bk: Option<Vec<Vec<f64>>>,
+    /// `dim u x k`.
+    pub ck: Option<Vec<Vec<f64>>>,
+    /// `dim u x (dim z + dim y)`.
+    pub dk: Option<Vec<Vec<f64>>>,
+}
+
+/// The controller file (TOML) of `fmusyn simulate --controller`.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ControllerFile {
@@ -19,25 +44,37 @@ pub struct ControllerFile {
     pub controls: Vec<String>,
     /// FMU outputs that track the references (z).
     pub regulated: Vec<String>,
-    /// FMU outputs fed back through Kx (y).
+    /// FMU outputs fed back (y).
     pub measured: Vec<String>,
-    /// Integral gains, one row per control, one column per regulated output.
-    pub ki: Vec<Vec<f64>>,
-    /// Proportional gains, one row per control, one column per measurement.
-    pub kx: Vec<Vec<f64>>,
+    pub ki: Option<Vec<Vec<f64>>>,
+    pub kx: Option<Vec<Vec<f64>>>,
+    pub ak: Option<Vec<Vec<f64>>>,
+    pub bk: Option<Vec<Vec<f64>>>,
+    pub ck: Option<Vec<Vec<f64>>>,
+    pub dk: Option<Vec<Vec<f64>>>,
     /// Step amplitudes at t = 0 on regulated outputs, by name (default 0).
     #[serde(default)]
     pub reference: BTreeMap<String, f64>,
 }
 
-/// A validated controller with its gain matrices.
-#[derive(Clone, Debug)]
-pub struct IntegralController {
+/// Which form the controller was given in (it decides the names of the design variables).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Form {
+    Integral,
+    StateSpace,
+}
+
+/// A validated controller.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Controller {
     pub controls: Vec<String>,
     pub regulated: Vec<String>,
     pub measured: Vec<String>,
-    pub ki: DMatrix<f64>,
-    pub kx: DMatrix<f64>,
+    pub form: Form,
+    pub ak: DMatrix<f64>,
+    pub bk: DMatrix<f64>,
+    pub ck: DMatrix<f64>,
+    pub dk: DMatrix<f64>,
 }
 
 fn matrix(rows: &[Vec<f64>], nrows: usize, ncols: usize, what: &str) -> Result<DMatrix<f64>, String> {
@@ -53,35 +90,74 @@ fn matrix(rows: &[Vec<f64>], nrows: usize, ncols: usize, what: &str) -> Result<D
     Ok(DMatrix::from_fn(nrows, ncols, |i, j| rows[i][j]))
 }
 
-impl IntegralController {
-    /// Checks shapes and names.
-    pub fn from_file(f: ControllerFile) -> Result<Self, String> {
-        let (nu, nz, ny) = (f.controls.len(), f.regulated.len(), f.measured.len());
+impl Controller {
+    /// Checks names and shapes; `gains` holds one of the two forms.
+    pub fn new(
+        controls: Vec<String>,
+        regulated: Vec<String>,
+        measured: Vec<String>,
+        g: &Gains,
+    ) -> Result<Self, String> {
+        let (nu, nz, ny) = (controls.len(), regulated.len(), measured.len());
         if nu == 0 {
             return Err("controls is empty".into());
         }
-        let ki = matrix(&f.ki, nu, nz, "ki")?;
-        let kx = matrix(&f.kx, nu, ny, "kx")?;
-        Ok(IntegralController {
-            controls: f.controls,
-            regulated: f.regulated,
-            measured: f.measured,
-            ki,
-            kx,
+        let nv = nz + ny;
+        let (form, ak, bk, ck, dk) = match (&g.ki, &g.kx, &g.ak, &g.bk, &g.ck, &g.dk) {
+            (Some(ki), Some(kx), None, None, None, None) => {
+                let ki = matrix(ki, nu, nz, "ki")?;
+                let kx = matrix(kx, nu, ny, "kx")?;
+                let mut bk = DMatrix::zeros(nz, nv);
+                bk.view_mut((0, 0), (nz, nz)).fill_with_identity();
+                let mut dk = DMatrix::zeros(nu, nv);
+                dk.view_mut((0, nz), (nu, ny)).copy_from(&kx);
+                (Form::Integral, DMatrix::zeros(nz, nz), bk, ki, dk)
+            }
+            (None, None, Some(ak), Some(bk), Some(ck), Some(dk)) => {
+                let k = ak.len();
+                (
+                    Form::StateSpace,
+                    matrix(ak, k, k, "ak")?,
+                    matrix(bk, k, nv, "bk")?,
+                    matrix(ck, nu, k, "ck")?,
+                    matrix(dk, nu, nv, "dk")?,
+                )
+            }
+            _ => {
+                return Err(
+                    "give either ki and kx (integral form) or ak, bk, ck and dk (state-space form)".into(),
+                );
+            }
+        };
+        Ok(Controller {
+            controls,
+            regulated,
+            measured,
+            form,
+            ak,
+            bk,
+            ck,
+            dk,
         })
     }
 
     /// Reads a controller file and returns the controller with its step references.
     pub fn load(path: &Path) -> Result<(Self, Vec<f64>), String> {
-        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        let file: ControllerFile =
-            toml::from_str(&text).map_err(|e| format!("{}: {}", path.display(), one_line(&e.to_string())))?;
-        let steps = file.reference.clone();
-        let c = Self::from_file(file).map_err(|e| format!("{}: {e}", path.display()))?;
+        let at = |e: String| format!("{}: {e}", path.display());
+        let text = std::fs::read_to_string(path).map_err(|e| at(e.to_string()))?;
+        let f: ControllerFile = toml::from_str(&text).map_err(|e| at(one_line(&e.to_string())))?;
+        let gains = Gains {
+            ki: f.ki,
+            kx: f.kx,
+            ak: f.ak,
+            bk: f.bk,
+            ck: f.ck,
+            dk: f.dk,
+        };
+        let c = Self::new(f.controls, f.regulated, f.measured, &gains).map_err(at)?;
         let mut r = vec![0.0; c.regulated.len()];
-        for (name, value) in steps {
-            r[c.regulated_index(&name)
-                .map_err(|e| format!("{}: {e}", path.display()))?] = value;
+        for (name, value) in f.reference {
+            r[c.regulated_index(&name).map_err(at)?] = value;
         }
         Ok((c, r))
     }
@@ -96,9 +172,20 @@ impl IntegralController {
         })
     }
 
-    /// The control `u = Ki xi + Kx y`.
-    pub fn control(&self, xi: &DVector<f64>, y: &DVector<f64>) -> DVector<f64> {
-        &self.ki * xi + &self.kx * y
+    /// Order of the controller (number of its states).
+    pub fn order(&self) -> usize {
+        self.ak.nrows()
+    }
+
+    /// The control `u = C_K xK + D_K v`.
+    pub fn output(&self, x: &DVector<f64>, v: &DVector<f64>) -> DVector<f64> {
+        &self.ck * x + &self.dk * v
+    }
+
+    /// One forward-Euler step of the controller state over `h`.
+    pub fn advance(&self, x: &mut DVector<f64>, v: &DVector<f64>, h: f64) {
+        let dx = &self.ak * &*x + &self.bk * v;
+        *x += dx * h;
     }
 }
 
@@ -123,46 +210,80 @@ pub fn one_line(message: &str) -> String {
 mod tests {
     use super::*;
 
-    fn file() -> ControllerFile {
-        toml::from_str(
-            r#"
-            controls = ["u"]
-            regulated = ["z"]
-            measured = ["y1", "y2"]
-            ki = [[2.0]]
-            kx = [[-1.0, 0.5]]
-            reference = { z = 3.0 }
-            "#,
-        )
-        .unwrap()
+    fn names(v: &[&str]) -> Vec<String> {
+        v.iter().map(|s| s.to_string()).collect()
+    }
+
+    fn integral() -> Controller {
+        let g = Gains {
+            ki: Some(vec![vec![2.0]]),
+            kx: Some(vec![vec![-1.0, 0.5]]),
+            ..Gains::default()
+        };
+        Controller::new(names(&["u"]), names(&["z"]), names(&["y1", "y2"]), &g).unwrap()
     }
 
     #[test]
-    fn control_law() {
+    fn the_integral_form_is_u_ki_xi_plus_kx_y() {
+        let c = integral();
+        assert_eq!((c.form, c.order()), (Form::Integral, 1));
+        // v = [r - z; y1; y2]; xi = 1.5.
+        let v = DVector::from_vec(vec![0.25, 2.0, 4.0]);
+        let mut x = DVector::from_element(1, 1.5);
+        assert_eq!(c.output(&x, &v)[0], 2.0 * 1.5 - 2.0 + 2.0);
+        c.advance(&mut x, &v, 0.1);
+        assert_eq!(x[0], 1.5 + 0.1 * 0.25, "xi integrates the tracking error only");
+    }
+
+    #[test]
+    fn load_reads_references() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("c.toml");
-        std::fs::write(&path, "controls = [\"u\"]\nregulated = [\"z\"]\nmeasured = [\"y1\", \"y2\"]\nki = [[2.0]]\nkx = [[-1.0, 0.5]]\nreference = { z = 3.0 }\n").unwrap();
-        let (c, r) = IntegralController::load(&path).unwrap();
-        let u = c.control(&DVector::from_element(1, 1.5), &DVector::from_vec(vec![2.0, 4.0]));
-        assert_eq!(u[0], 2.0 * 1.5 - 2.0 + 2.0);
-        assert_eq!(r, [3.0]);
+        std::fs::write(&path, "controls = [\"u\"]\nregulated = [\"z\"]\nmeasured = [\"y\"]\nki = [[2.0]]\nkx = [[-1.0]]\nreference = { z = 3.0 }\n").unwrap();
+        let (c, r) = Controller::load(&path).unwrap();
+        assert_eq!((c.ck[(0, 0)], r), (2.0, vec![3.0]));
     }
 
     #[test]
-    fn shape_and_name_errors() {
-        let mut f = file();
-        f.kx = vec![vec![1.0]];
+    fn state_space_form_and_shape_errors() {
+        let g = Gains {
+            ak: Some(vec![vec![-1.0, 0.0], vec![0.0, -2.0]]),
+            bk: Some(vec![vec![1.0, 0.0], vec![0.0, 1.0]]),
+            ck: Some(vec![vec![1.0, 1.0]]),
+            dk: Some(vec![vec![0.0, 0.5]]),
+            ..Gains::default()
+        };
+        let c = Controller::new(names(&["u"]), names(&["z"]), names(&["y"]), &g).unwrap();
+        assert_eq!((c.form, c.order()), (Form::StateSpace, 2));
+        let bad = Gains {
+            kx: Some(vec![vec![1.0]]),
+            ..integral_gains()
+        };
+        let e = Controller::new(names(&["u"]), names(&["z"]), names(&["y1", "y2"]), &bad).unwrap_err();
+        assert!(e.contains("kx must be 1 x 2"), "{e}");
+        let mixed = Gains {
+            ak: Some(vec![vec![0.0]]),
+            ..integral_gains()
+        };
         assert!(
-            IntegralController::from_file(f)
+            Controller::new(names(&["u"]), names(&["z"]), names(&["y1", "y2"]), &mixed)
                 .unwrap_err()
-                .contains("kx must be 1 x 2")
+                .contains("either")
         );
-        let c = IntegralController::from_file(file()).unwrap();
         assert!(
-            c.regulated_index("nope")
+            integral()
+                .regulated_index("nope")
                 .unwrap_err()
                 .contains("'nope' is not a regulated output")
         );
+    }
+
+    fn integral_gains() -> Gains {
+        Gains {
+            ki: Some(vec![vec![2.0]]),
+            kx: Some(vec![vec![-1.0, 0.5]]),
+            ..Gains::default()
+        }
     }
 
     #[test]

@@ -3,7 +3,7 @@
 //!
 //! Data flow: [`fmu::Fmu::open`] unpacks and checks an archive, [`fmu::Fmu::instantiate`]
 //! gives `Send` instances, [`simulate::run`] steps an instance on a communication grid
-//! (driven by an input [`trajectory::Trajectory`] and/or a [`controller::IntegralController`])
+//! (driven by an input [`trajectory::Trajectory`] and/or a [`controller::Controller`])
 //! and returns a `Trajectory`; [`linearize::linearize`] gives `A, B, C, D`.
 //! The library knows nothing of any particular plant.
 

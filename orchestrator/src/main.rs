@@ -5,7 +5,7 @@ mod cli;
 
 use anyhow::{Context, Result, anyhow, bail};
 use clap::{Parser, Subcommand};
-use orchestrator::controller::IntegralController;
+use orchestrator::controller::Controller;
 use orchestrator::fmu::{Fmu, Kind, ModelDescription, ScalarVariable};
 use orchestrator::linearize::linearize;
 use orchestrator::plot::{Panel, write_svg};
@@ -342,7 +342,7 @@ fn simulate(
         .map_err(|e| anyhow!(e))?;
     let controller = match controller {
         Some(c) => {
-            let (ctrl, mut steps) = IntegralController::load(c).map_err(|e| anyhow!(e))?;
+            let (ctrl, mut steps) = Controller::load(c).map_err(|e| anyhow!(e))?;
             for r in references {
                 let v: f64 = r
                     .value

@@ -1,7 +1,7 @@
 //! Co-simulation of one FMU on a fixed communication grid, open loop or in closed loop
-//! with an [`IntegralController`].
+//! with a structured [`Controller`].
 
-use crate::controller::IntegralController;
+use crate::controller::Controller;
 use crate::fmu::{FmuError, Instance, ModelDescription};
 use crate::signal::Signal;
 use crate::trajectory::Trajectory;
@@ -84,7 +84,7 @@ pub struct Drive<'a> {
     /// Signals on FMU inputs (disturbances, open-loop commands), by input name.
     pub inputs: Vec<(String, Signal)>,
     /// Closed loop: the controller and one reference signal per regulated output.
-    pub controller: Option<(&'a IntegralController, Vec<Signal>)>,
+    pub controller: Option<(&'a Controller, Vec<Signal>)>,
 }
 
 impl Drive<'_> {
@@ -204,10 +204,7 @@ fn run_into<P: Stepper>(
     };
     let mut y_out = vec![0.0; out_vrs.len()];
     let mut row = Vec::with_capacity(traj.names.len());
-    let mut xi = drive
-        .controller
-        .as_ref()
-        .map(|(c, _)| DVector::zeros(c.regulated.len()));
+    let mut xk = drive.controller.as_ref().map(|(c, _)| DVector::zeros(c.order()));
     let (mut z, mut y, mut r) = match &drive.controller {
         Some((c, _)) => (
             vec![0.0; c.regulated.len()],
@@ -236,22 +233,24 @@ fn run_into<P: Stepper>(
         }
         row.clear();
         row.extend_from_slice(&y_out);
-        if let (Some((c, refs)), Some((u_vrs, z_vrs, y_vrs)), Some(xi)) =
-            (&drive.controller, &loop_vrs, &mut xi)
+        if let (Some((c, refs)), Some((u_vrs, z_vrs, y_vrs)), Some(xk)) =
+            (&drive.controller, &loop_vrs, &mut xk)
         {
             inst.get_real(z_vrs, &mut z)?;
             inst.get_real(y_vrs, &mut y)?;
             for (ri, signal) in r.iter_mut().zip(refs) {
                 *ri = signal.value(t);
             }
-            let u = c.control(xi, &DVector::from_column_slice(&y));
+            let v = DVector::from_iterator(
+                z.len() + y.len(),
+                r.iter().zip(&z).map(|(ri, zi)| ri - zi).chain(y.iter().copied()),
+            );
+            let u = c.output(xk, &v);
             inst.set_real(u_vrs, u.as_slice())?;
             row.extend_from_slice(u.as_slice());
             row.extend_from_slice(&r);
             if let Some(&next) = grid.get(k + 1) {
-                for ((x, ri), zi) in xi.iter_mut().zip(&r).zip(&z) {
-                    *x += (next - t) * (ri - zi);
-                }
+                c.advance(xk, &v, next - t);
             }
         }
         traj.push(t, &row);

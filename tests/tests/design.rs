@@ -108,6 +108,64 @@ fn a_pi_loop_on_a_foreign_fmu_meets_its_envelopes() {
 }
 
 #[test]
+fn a_first_order_state_space_controller_is_designed_too() {
+    let (dir, _) = lag_fmu(&[]);
+    // x' = ak x + bk [r - y; y], u = ck x + dk [r - y; y]: every entry free, bounded.
+    let ss = PI.replace(
+        "ki = [[0.5]]\nkx = [[0.0]]\nbounds = { \"ki[1,1]\" = [0.0, 20.0], \"kx[1,1]\" = [-5.0, 5.0] }",
+        "ak = [[-0.1]]\nbk = [[1.0, 0.0]]\nck = [[0.5]]\ndk = [[0.0, 0.0]]\nbounds = { \"ak[1,1]\" = [-10.0, 0.0], \"ck[1,1]\" = [-20.0, 20.0] }",
+    );
+    assert_ne!(ss, PI);
+    std::fs::write(dir.path().join("ss.toml"), ss).unwrap();
+    ok(dir.path(), &["design", "ss.toml", "--out", "out", "--quiet"]);
+    let r = json(&dir.path().join("out/result.json"));
+    let names: Vec<&String> = r["design"].as_object().unwrap().keys().collect();
+    assert_eq!(
+        names,
+        ["ak[1,1]", "bk[1,1]", "bk[1,2]", "ck[1,1]", "dk[1,1]", "dk[1,2]"]
+    );
+    assert_eq!(r["status"], "solved", "{r}");
+    assert_eq!(r["max_violation"], 0.0);
+}
+
+#[test]
+fn a_smooth_objective_is_minimized_with_every_envelope_as_a_constraint() {
+    let (dir, _) = lag_fmu(&[]);
+    std::fs::write(dir.path().join("pi.toml"), PI).unwrap();
+    let energy =
+        format!("{PI}\n[objective]\nscenario = \"step\"\nsignal = \"u\"\nkind = \"integral_square\"\n");
+    std::fs::write(dir.path().join("energy.toml"), energy).unwrap();
+    ok(dir.path(), &["design", "pi.toml", "--out", "feasible", "--quiet"]);
+    ok(
+        dir.path(),
+        &["design", "energy.toml", "--out", "energy", "--quiet"],
+    );
+    let r = json(&dir.path().join("energy/result.json"));
+    // The optimum lies on the envelope (an active constraint): phase I approaches it from
+    // outside, so what is left is rounding-level.
+    let v = r["max_violation"].as_f64().unwrap();
+    assert!(v <= 1e-9, "every envelope holds: {v}");
+    assert_eq!(r["status"], "stationary", "{r}");
+    // The control energy of the merely feasible design, evaluated on the energy problem.
+    let c: serde_json::Value = serde_json::from_str(&ok(
+        dir.path(),
+        &[
+            "check",
+            "energy.toml",
+            "--design",
+            "feasible/result.json",
+            "--json",
+        ],
+    ))
+    .unwrap();
+    let (optimal, feasible) = (r["f"].as_f64().unwrap(), c["f"].as_f64().unwrap());
+    assert!(
+        optimal < 0.99 * feasible,
+        "energy {optimal} should be below the feasible design's {feasible}"
+    );
+}
+
+#[test]
 fn resuming_a_checkpoint_reaches_the_uninterrupted_result() {
     let (dir, _) = lag_fmu(&[]);
     std::fs::write(dir.path().join("pi.toml"), PI).unwrap();

@@ -2,7 +2,7 @@
 //! the runner's reuse and threading guarantees on it.
 
 use fmusyn_tests::{fmu, workspace};
-use orchestrator::controller::IntegralController;
+use orchestrator::controller::Controller;
 use orchestrator::fmu::{Fmu, Kind};
 use orchestrator::signal::Signal;
 use orchestrator::simulate::{Drive, Setup, initialize, run};
@@ -26,7 +26,7 @@ fn step_response(
     fresh_instance: Option<&mut orchestrator::fmu::Instance>,
 ) -> Trajectory {
     let (ctrl, _) =
-        IntegralController::load(&workspace().join("models/launcher/problems/controller26.toml")).unwrap();
+        Controller::load(&workspace().join("models/launcher/problems/controller26.toml")).unwrap();
     let refs = ANGLES
         .iter()
         .map(|z| Signal::step(if *z == channel { DEG } else { 0.0 }))

@@ -13,8 +13,8 @@
 //! deterministic, so serial and parallel runs give the same bits.
 
 use super::envelope::{Violation, signal_at, signal_values};
-use super::problem::{Problem, SignalRef};
-use crate::controller::IntegralController;
+use super::problem::{Objective, ObjectiveKind, Problem, SignalRef};
+use crate::controller::Controller;
 use crate::fmu::{Fmu, Instance, Kind};
 use crate::linearize::linearize;
 use crate::lti::LtiModel;
@@ -34,16 +34,21 @@ pub struct Point {
     pub responses: Vec<Trajectory>,
     /// Per scenario, per envelope.
     pub violations: Vec<Vec<Violation>>,
-    /// Soft violation `max(0, max over soft envelopes)`.
+    /// The objective: the soft violation `max(0, max over soft envelopes)`, or the
+    /// problem's smooth objective if it has one.
     pub f: f64,
-    /// Hard violation (signed), if there are hard envelopes.
+    /// Hard violation (signed), if there are hard envelopes; with a smooth objective, every
+    /// envelope is a constraint here.
     pub g: Option<f64>,
+    /// Whether `f` is a smooth objective rather than a violation.
+    pub smooth: bool,
 }
 
 impl Point {
     /// The largest violation over all constraints (0 when all are met).
     pub fn max_violation(&self) -> f64 {
-        self.f.max(self.g.unwrap_or(0.0)).max(0.0)
+        let soft = if self.smooth { 0.0 } else { self.f };
+        soft.max(self.g.unwrap_or(0.0)).max(0.0)
     }
 }
 
@@ -53,6 +58,18 @@ pub struct Piece {
     pub value: f64,
     pub grad: Vec<f64>,
     pub hard: bool,
+}
+
+/// The value of a smooth objective on a response.
+pub fn objective_value(obj: &Objective, traj: &Trajectory) -> Result<f64, String> {
+    let (t, z) = signal_values(traj, &obj.signal)?;
+    let n = z.len();
+    Ok(match obj.kind {
+        ObjectiveKind::Final => z[n - 1],
+        ObjectiveKind::IntegralSquare => (0..n.saturating_sub(1))
+            .map(|k| 0.5 * (t[k + 1] - t[k]) * (z[k] * z[k] + z[k + 1] * z[k + 1]))
+            .sum(),
+    })
 }
 
 /// Responses at a design and at its perturbations.
@@ -77,18 +94,27 @@ impl Sensitivities {
         }
     }
 
+    /// `d F / d kappa_j` of a functional `F` of the response of scenario `s`.
+    pub fn derivative_of(
+        &self,
+        s: usize,
+        j: usize,
+        f: impl Fn(&Trajectory) -> Result<f64, String>,
+    ) -> Result<f64, String> {
+        let h = self.steps[j];
+        Ok(if self.central {
+            (f(self.perturbed(s, j, false))? - f(self.perturbed(s, j, true))?) / (2.0 * h)
+        } else {
+            (f(self.perturbed(s, j, false))? - f(&self.nominal[s])?) / h
+        })
+    }
+
     /// `d signal / d kappa_j` of scenario `s` at sample `k`.
     pub fn derivative_at(&self, s: usize, signal: &SignalRef, j: usize, k: usize) -> Result<f64, String> {
         let column = self.nominal[s]
             .index(&signal.column)
             .ok_or_else(|| format!("no signal '{}' in the closed-loop response", signal.column))?;
-        let at = |t: &Trajectory| signal_at(t, column, signal.rate, k);
-        let h = self.steps[j];
-        Ok(if self.central {
-            (at(self.perturbed(s, j, false)) - at(self.perturbed(s, j, true))) / (2.0 * h)
-        } else {
-            (at(self.perturbed(s, j, false)) - at(&self.nominal[s])) / h
-        })
+        self.derivative_of(s, j, |t| Ok(signal_at(t, column, signal.rate, k)))
     }
 
     /// `d signal / d kappa_j` on the grid of scenario `s`.
@@ -183,7 +209,7 @@ impl<'a> Evaluator<'a> {
         self.simulations.load(Ordering::Relaxed)
     }
 
-    fn controller(&self, kappa: &[f64]) -> IntegralController {
+    fn controller(&self, kappa: &[f64]) -> Controller {
         let mut c = self.problem.controller.clone();
         self.problem.space.set(&mut c, kappa);
         c
@@ -225,13 +251,14 @@ impl<'a> Evaluator<'a> {
     fn point(&self, kappa: &[f64], responses: Vec<Trajectory>) -> Result<Point, String> {
         let mut violations = Vec::new();
         let (mut f, mut g) = (0.0f64, None::<f64>);
+        let smooth = self.problem.objective.is_some();
         for (s, traj) in self.problem.scenarios.iter().zip(&responses) {
             let mut vs = Vec::new();
             for e in &s.envelopes {
                 let (times, z) = signal_values(traj, &e.signal)?;
                 let v = Violation::new(e, &times, &z);
                 let worst = v.worst().0;
-                if e.hard {
+                if e.hard || smooth {
                     g = Some(g.map_or(worst, |g| g.max(worst)));
                 } else {
                     f = f.max(worst);
@@ -240,8 +267,11 @@ impl<'a> Evaluator<'a> {
             }
             violations.push(vs);
         }
+        if let Some(obj) = &self.problem.objective {
+            f = objective_value(obj, &responses[obj.scenario])?;
+        }
         if f.is_nan() || g.is_some_and(f64::is_nan) {
-            return Err("a constrained signal is NaN".into());
+            return Err("a constrained signal or the objective is NaN".into());
         }
         Ok(Point {
             kappa: kappa.to_vec(),
@@ -249,6 +279,7 @@ impl<'a> Evaluator<'a> {
             violations,
             f,
             g,
+            smooth,
         })
     }
 
@@ -323,10 +354,20 @@ impl<'a> Evaluator<'a> {
                     pieces.push(Piece {
                         value: v.psi[i],
                         grad,
-                        hard: env.hard,
+                        hard: env.hard || point.smooth,
                     });
                 }
             }
+        }
+        if let Some(obj) = &self.problem.objective {
+            let grad = (0..kappa.len())
+                .map(|j| sens.derivative_of(obj.scenario, j, |t| objective_value(obj, t)))
+                .collect::<Result<Vec<_>, String>>()?;
+            pieces.push(Piece {
+                value: point.f,
+                grad,
+                hard: false,
+            });
         }
         Ok((point, pieces))
     }

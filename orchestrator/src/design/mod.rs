@@ -17,6 +17,6 @@ mod tangent;
 pub use envelope::{Violation, signal_values};
 pub use evaluate::{Evaluator, Piece, Point, Sensitivities};
 pub use optimizer::{Checkpoint, Outcome, Record, Status, Timing, optimize, progress};
-pub use problem::{Envelope, Options, Problem, Scenario, SignalRef, Stage};
+pub use problem::{Envelope, Objective, ObjectiveKind, Options, Problem, Scenario, SignalRef, Stage};
 pub use space::{DesignSpace, DesignVar, Gain};
 pub use tangent::{Row, Tangent, model_rows, model_value, solve};

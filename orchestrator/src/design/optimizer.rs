@@ -147,7 +147,7 @@ pub fn optimize(
     );
     let mut status = Status::MaxIterations;
     while it < o.max_iterations {
-        if point.max_violation() == 0.0 {
+        if point.max_violation() == 0.0 && !point.smooth {
             status = Status::Solved;
             break;
         }
@@ -155,7 +155,7 @@ pub fn optimize(
             status = Status::Interrupted;
             break;
         }
-        let rows = model_rows(&pieces, point.f, point.g, o.mu, q);
+        let rows = model_rows(&pieces, point.f, point.g, o.mu, q, point.smooth);
         let lo: Vec<f64> = lower.iter().zip(&point.kappa).map(|(l, k)| l - k).collect();
         let hi: Vec<f64> = upper.iter().zip(&point.kappa).map(|(u, k)| u - k).collect();
         let mut accepted = None;
@@ -165,6 +165,7 @@ pub fn optimize(
             let tangent = solve(&rows, delta, &lo, &hi)?;
             timed(&mut qp_s, t);
             let theta = tangent.model;
+
             let step = norm(&tangent.h);
             if step <= o.step_tolerance * (1.0 + norm(&point.kappa)) || theta >= -o.model_tolerance {
                 vanished = true;
@@ -225,7 +226,7 @@ pub fn optimize(
             },
         );
     }
-    if point.max_violation() == 0.0 {
+    if point.max_violation() == 0.0 && !point.smooth {
         status = Status::Solved;
     }
     let timing = Timing {
@@ -254,6 +255,7 @@ mod tests {
             violations: vec![],
             f,
             g,
+            smooth: false,
         }
     }
 

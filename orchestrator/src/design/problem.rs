@@ -5,7 +5,7 @@
 //! the key, and the line where the file has a position for it.
 
 use super::space::DesignSpace;
-use crate::controller::{IntegralController, one_line};
+use crate::controller::{Controller, Gains, one_line};
 use crate::signal::{Signal, SignalSpec};
 use crate::simulate::Setup;
 use crate::variables::StartValue;
@@ -23,8 +23,38 @@ pub struct ProblemFile {
     pub controller: ControllerSpec,
     #[serde(rename = "scenario")]
     pub scenarios: Vec<ScenarioSpec>,
+    /// A smooth scalar to minimize; every envelope then becomes a constraint.
+    #[serde(default)]
+    pub objective: Option<ObjectiveSpec>,
     #[serde(default)]
     pub options: Options,
+}
+
+/// `[objective]`: a functional of one signal of one scenario.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectiveSpec {
+    pub scenario: String,
+    pub signal: String,
+    pub kind: ObjectiveKind,
+}
+
+/// What is minimized.
+#[derive(Clone, Copy, Debug, Deserialize, serde::Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum ObjectiveKind {
+    /// The value at the end of the horizon (e.g. a structural weight output).
+    Final,
+    /// The integral of the square over the horizon (trapezoidal rule), e.g. control energy.
+    IntegralSquare,
+}
+
+/// A validated objective.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Objective {
+    pub scenario: usize,
+    pub signal: SignalRef,
+    pub kind: ObjectiveKind,
 }
 
 /// `[plant]`: the FMU (path relative to the problem file), start values, named variants.
@@ -39,15 +69,21 @@ pub struct PlantSpec {
     pub variants: BTreeMap<String, BTreeMap<String, f64>>,
 }
 
-/// `[controller]`: `u = Ki * integral(r - z) + Kx * y`, start gains, fixed entries, bounds.
+/// `[controller]`: the integral form `u = Ki * integral(r - z) + Kx * y` (`ki`, `kx`) or a
+/// fixed-order state-space controller on `[r - z; y]` (`ak`, `bk`, `ck`, `dk`), with start
+/// values, fixed entries and bounds (see [`crate::controller`]).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ControllerSpec {
     pub controls: Vec<String>,
     pub regulated: Vec<String>,
     pub measured: Vec<String>,
-    pub ki: Vec<Vec<f64>>,
-    pub kx: Vec<Vec<f64>>,
+    pub ki: Option<Vec<Vec<f64>>>,
+    pub kx: Option<Vec<Vec<f64>>>,
+    pub ak: Option<Vec<Vec<f64>>>,
+    pub bk: Option<Vec<Vec<f64>>>,
+    pub ck: Option<Vec<Vec<f64>>>,
+    pub dk: Option<Vec<Vec<f64>>>,
     /// Gains kept at their start value, by name (`"kx[2,5]"`, 1-based).
     #[serde(default)]
     pub fixed: Vec<Spanned<String>>,
@@ -207,9 +243,10 @@ pub struct Problem {
     pub path: PathBuf,
     pub fmu: PathBuf,
     pub sha256: String,
-    pub controller: IntegralController,
+    pub controller: Controller,
     pub space: DesignSpace,
     pub scenarios: Vec<Scenario>,
+    pub objective: Option<Objective>,
     pub options: Options,
 }
 
@@ -229,14 +266,20 @@ impl Problem {
         let base = path.parent().unwrap_or(Path::new("."));
         let at = |s: &Spanned<String>| format!("line {}", line_of(text, s.span().start));
         let c = &file.controller;
-        let controller = IntegralController::from_file(crate::controller::ControllerFile {
-            controls: c.controls.clone(),
-            regulated: c.regulated.clone(),
-            measured: c.measured.clone(),
+        let gains = Gains {
             ki: c.ki.clone(),
             kx: c.kx.clone(),
-            reference: BTreeMap::new(),
-        })
+            ak: c.ak.clone(),
+            bk: c.bk.clone(),
+            ck: c.ck.clone(),
+            dk: c.dk.clone(),
+        };
+        let controller = Controller::new(
+            c.controls.clone(),
+            c.regulated.clone(),
+            c.measured.clone(),
+            &gains,
+        )
         .map_err(|e| format!("controller: {e}"))?;
         let mut space = DesignSpace::all_gains(&controller);
         for name in &c.fixed {
@@ -365,6 +408,30 @@ impl Problem {
                 envelopes,
             });
         }
+        let objective = match &file.objective {
+            None => None,
+            Some(obj) => {
+                let scenario = scenarios
+                    .iter()
+                    .position(|s| s.name == obj.scenario)
+                    .ok_or_else(|| format!("objective: no scenario '{}'", obj.scenario))?;
+                let signal = match obj.signal.strip_prefix("rate(").and_then(|r| r.strip_suffix(')')) {
+                    Some(inner) => SignalRef {
+                        column: inner.to_owned(),
+                        rate: true,
+                    },
+                    None => SignalRef {
+                        column: obj.signal.clone(),
+                        rate: false,
+                    },
+                };
+                Some(Objective {
+                    scenario,
+                    signal,
+                    kind: obj.kind,
+                })
+            }
+        };
         let o = &file.options;
         if !(o.beta > 0.0 && o.beta < 1.0 && o.gamma > 0.0 && o.gamma < 1.0 && o.mu > 0.0 && o.delta > 0.0) {
             return Err("options: need 0 < beta < 1, 0 < gamma < 1, mu > 0, delta > 0".into());
@@ -382,6 +449,7 @@ impl Problem {
             controller,
             space,
             scenarios,
+            objective,
             options: file.options,
         })
     }

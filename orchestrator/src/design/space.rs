@@ -1,12 +1,18 @@
-//! Design variables: the free gains of the controller, with bounds.
+//! Design variables: the free entries of the controller matrices, with bounds.
+//!
+//! Integral form: `ki[i,j]` (an entry of `C_K`) and `kx[i,j]` (of the `y` columns of
+//! `D_K`); state-space form: `ak[i,j]`, `bk[i,j]`, `ck[i,j]`, `dk[i,j]`. Names are 1-based.
 
-use crate::controller::IntegralController;
+use crate::controller::{Controller, Form};
+use nalgebra::DMatrix;
 
-/// Which gain matrix an entry belongs to.
+/// Which controller matrix an entry belongs to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Gain {
-    Ki,
-    Kx,
+    Ak,
+    Bk,
+    Ck,
+    Dk,
 }
 
 /// One design variable: a gain entry (0-based inside, 1-based in its name).
@@ -20,24 +26,39 @@ pub struct DesignVar {
     pub upper: f64,
 }
 
-/// The free entries of `Ki` and `Kx`, in a fixed order (Ki row-major, then Kx).
+/// The free entries, in a fixed order (matrix by matrix, row-major).
 #[derive(Clone, Debug, PartialEq)]
 pub struct DesignSpace {
     pub vars: Vec<DesignVar>,
 }
 
 impl DesignSpace {
-    /// Every entry of both gain matrices, unbounded.
-    pub fn all_gains(c: &IntegralController) -> Self {
+    /// Every entry of the controller's form, unbounded: `ki`, `kx` for the integral form,
+    /// `ak`, `bk`, `ck`, `dk` for the state-space form.
+    pub fn all_gains(c: &Controller) -> Self {
+        let nz = c.regulated.len();
+        // (matrix, name prefix, first column in the matrix, columns, rows)
+        let blocks: Vec<(Gain, &str, usize, usize, usize)> = match c.form {
+            Form::Integral => vec![
+                (Gain::Ck, "ki", 0, c.ck.ncols(), c.ck.nrows()),
+                (Gain::Dk, "kx", nz, c.measured.len(), c.dk.nrows()),
+            ],
+            Form::StateSpace => vec![
+                (Gain::Ak, "ak", 0, c.ak.ncols(), c.ak.nrows()),
+                (Gain::Bk, "bk", 0, c.bk.ncols(), c.bk.nrows()),
+                (Gain::Ck, "ck", 0, c.ck.ncols(), c.ck.nrows()),
+                (Gain::Dk, "dk", 0, c.dk.ncols(), c.dk.nrows()),
+            ],
+        };
         let mut vars = Vec::new();
-        for (gain, m, prefix) in [(Gain::Ki, &c.ki, "ki"), (Gain::Kx, &c.kx, "kx")] {
-            for row in 0..m.nrows() {
-                for col in 0..m.ncols() {
+        for (gain, prefix, col0, ncols, nrows) in blocks {
+            for row in 0..nrows {
+                for col in 0..ncols {
                     vars.push(DesignVar {
                         name: format!("{prefix}[{},{}]", row + 1, col + 1),
                         gain,
                         row,
-                        col,
+                        col: col0 + col,
                         lower: f64::NEG_INFINITY,
                         upper: f64::INFINITY,
                     });
@@ -74,7 +95,7 @@ impl DesignSpace {
     }
 
     /// Checks that the start gains lie inside their bounds.
-    pub fn check_start(&self, c: &IntegralController) -> Result<(), String> {
+    pub fn check_start(&self, c: &Controller) -> Result<(), String> {
         for (v, x) in self.vars.iter().zip(self.get(c)) {
             if x < v.lower || x > v.upper {
                 return Err(format!(
@@ -102,23 +123,35 @@ impl DesignSpace {
     }
 
     /// The design vector of a controller.
-    pub fn get(&self, c: &IntegralController) -> Vec<f64> {
+    pub fn get(&self, c: &Controller) -> Vec<f64> {
         self.vars
             .iter()
-            .map(|v| match v.gain {
-                Gain::Ki => c.ki[(v.row, v.col)],
-                Gain::Kx => c.kx[(v.row, v.col)],
-            })
+            .map(|v| matrix(c, v.gain)[(v.row, v.col)])
             .collect()
     }
 
     /// Writes a design vector into a controller.
-    pub fn set(&self, c: &mut IntegralController, kappa: &[f64]) {
+    pub fn set(&self, c: &mut Controller, kappa: &[f64]) {
         for (v, &x) in self.vars.iter().zip(kappa) {
-            match v.gain {
-                Gain::Ki => c.ki[(v.row, v.col)] = x,
-                Gain::Kx => c.kx[(v.row, v.col)] = x,
-            }
+            matrix_mut(c, v.gain)[(v.row, v.col)] = x;
         }
+    }
+}
+
+fn matrix(c: &Controller, g: Gain) -> &DMatrix<f64> {
+    match g {
+        Gain::Ak => &c.ak,
+        Gain::Bk => &c.bk,
+        Gain::Ck => &c.ck,
+        Gain::Dk => &c.dk,
+    }
+}
+
+fn matrix_mut(c: &mut Controller, g: Gain) -> &mut DMatrix<f64> {
+    match g {
+        Gain::Ak => &mut c.ak,
+        Gain::Bk => &mut c.bk,
+        Gain::Ck => &mut c.ck,
+        Gain::Dk => &mut c.dk,
     }
 }

@@ -20,14 +20,17 @@ pub struct Row {
     pub grad: Vec<f64>,
 }
 
-/// The rows of the tangent model of `F(., kappa)` from the pieces at `kappa`.
-pub fn model_rows(pieces: &[Piece], f: f64, g: Option<f64>, mu: f64, q: usize) -> Vec<Row> {
+/// The rows of the tangent model of `F(., kappa)` from the pieces at `kappa`. With a
+/// violation objective `f = max(0, ...)` (`smooth` false) its zero branch is a row too.
+pub fn model_rows(pieces: &[Piece], f: f64, g: Option<f64>, mu: f64, q: usize, smooth: bool) -> Vec<Row> {
     let g_plus = g.unwrap_or(0.0).max(0.0);
-    // The zero branch of f = max(0, soft violations).
-    let mut rows = vec![Row {
-        c: -f - mu * g_plus,
-        grad: vec![0.0; q],
-    }];
+    let mut rows = Vec::new();
+    if !smooth {
+        rows.push(Row {
+            c: -f - mu * g_plus,
+            grad: vec![0.0; q],
+        });
+    }
     for p in pieces {
         let c = if p.hard {
             p.value - g_plus
@@ -202,11 +205,11 @@ mod tests {
             },
         ];
         // Infeasible (g = 0.2 > 0): soft rows shift by -f - mu g, hard by -g.
-        let r = model_rows(&pieces, 0.3, Some(0.2), 1.0, 1);
+        let r = model_rows(&pieces, 0.3, Some(0.2), 1.0, 1, false);
         assert_eq!(r.iter().map(|r| r.c).collect::<Vec<_>>(), [-0.5, 0.3 - 0.5, 0.0]);
         assert!((model_value(&r, &[0.0])).abs() < 1e-15, "F(kappa, kappa) = 0");
         // Feasible: g+ = 0.
-        let r = model_rows(&pieces, 0.3, Some(-0.1), 1.0, 1);
+        let r = model_rows(&pieces, 0.3, Some(-0.1), 1.0, 1, false);
         assert_eq!(r[2].c, 0.2);
     }
 }
