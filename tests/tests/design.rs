@@ -240,6 +240,47 @@ fn the_launcher_design_reaches_the_seed_violation_from_the_documented_start() {
 }
 
 #[test]
+fn a_variant_can_run_on_the_linearization() {
+    let dir = tempfile::tempdir().unwrap();
+    let problem = launcher_problem(dir.path());
+    let text = std::fs::read_to_string(&problem).unwrap();
+    let linear = dir.path().join("linear.toml");
+    std::fs::write(
+        &linear,
+        text.replace("[plant]\n", "[plant]\nlinearized = [\"nominal\"]\n"),
+    )
+    .unwrap();
+    let c26 = workspace().join("models/launcher/problems/controller26.json");
+    let check = |p: &Path| -> Vec<f64> {
+        let out = ok(
+            dir.path(),
+            &[
+                "check",
+                p.to_str().unwrap(),
+                "--design",
+                c26.to_str().unwrap(),
+                "--json",
+            ],
+        );
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        v["constraints"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| c["value"].as_f64().unwrap())
+            .collect()
+    };
+    let (fmu_values, lti_values) = (check(&problem), check(&linear));
+    assert_ne!(fmu_values, lti_values, "the linearized variant is not the FMU");
+    for (a, b) in fmu_values.iter().zip(&lti_values) {
+        assert!(
+            (a - b).abs() < 2e-5,
+            "one-degree steps stay close to linear: {a} vs {b}"
+        );
+    }
+}
+
+#[test]
 fn forward_differences_match_richardson_extrapolated_central_differences() {
     let dir = tempfile::tempdir().unwrap();
     let problem = Problem::load(&launcher_problem(dir.path())).unwrap();

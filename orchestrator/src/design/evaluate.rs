@@ -128,8 +128,9 @@ impl Sensitivities {
 pub struct Evaluator<'a> {
     problem: &'a Problem,
     fmu: &'a Fmu,
-    /// Linear stage: one linear model per scenario (shared between scenarios of a variant).
-    linear: Option<Vec<Arc<LtiModel>>>,
+    /// Per scenario, the linear model it runs on (shared between scenarios of a variant),
+    /// or `None` for the FMU itself.
+    linear: Vec<Option<Arc<LtiModel>>>,
     pool: Mutex<Vec<Instance>>,
     simulations: AtomicUsize,
 }
@@ -168,40 +169,54 @@ impl<'a> Evaluator<'a> {
                 }
             }
         }
-        Ok(Evaluator {
+        let mut ev = Evaluator {
             problem,
             fmu,
-            linear: None,
+            linear: Vec::new(),
             pool: Mutex::new(Vec::new()),
             simulations: AtomicUsize::new(0),
-        })
+        };
+        ev.linear = ev.linear_models(|s| s.linearized)?;
+        Ok(ev)
     }
 
-    /// The same scenarios on the FMU's linearization at each variant's initial operating
-    /// point (through Model Exchange), discretized once per variant and step size.
+    /// Every scenario on the FMU's linearization (the linear design stage).
     pub fn linear(problem: &'a Problem, fmu: &'a Fmu) -> Result<Self, String> {
         let mut ev = Self::new(problem, fmu)?;
+        ev.linear = ev.linear_models(|_| true)?;
+        Ok(ev)
+    }
+
+    /// Linear models of the FMU at each variant's initial operating point (through Model
+    /// Exchange), for the scenarios `pick` chooses; discretized once per step size.
+    fn linear_models(
+        &self,
+        pick: impl Fn(&super::problem::Scenario) -> bool,
+    ) -> Result<Vec<Option<Arc<LtiModel>>>, String> {
         let mut by_variant: HashMap<&str, Arc<LtiModel>> = HashMap::new();
         let mut models = Vec::new();
-        for s in &problem.scenarios {
+        for s in self.problem.scenarios.iter() {
+            if !pick(s) {
+                models.push(None);
+                continue;
+            }
             let model = match by_variant.get(s.variant.as_str()) {
                 Some(m) => m.clone(),
                 None => {
-                    let lin = linearize(fmu, &s.setup)
+                    let lin = linearize(self.fmu, &s.setup)
                         .map_err(|e| format!("linearizing variant '{}': {e}", s.variant))?;
                     let m = Arc::new(LtiModel::new(
                         lin,
-                        fmu.description(),
-                        &fmu.path().display().to_string(),
+                        self.fmu.description(),
+                        &self.fmu.path().display().to_string(),
                     )?);
                     by_variant.insert(&s.variant, m.clone());
                     m
                 }
             };
-            models.push(model);
+            models.push(Some(model));
         }
-        ev.linear = Some(models);
-        Ok(ev)
+        Ok(models)
     }
 
     /// Simulations run so far.
@@ -224,8 +239,8 @@ impl<'a> Evaluator<'a> {
             inputs: scenario.inputs.clone(),
             controller: Some((&controller, scenario.references.clone())),
         };
-        if let Some(models) = &self.linear {
-            let mut plant = models[s].plant();
+        if let Some(model) = &self.linear[s] {
+            let mut plant = model.plant();
             self.simulations.fetch_add(1, Ordering::Relaxed);
             return run(&mut plant, md, &scenario.setup, &drive)
                 .map_err(|f| format!("scenario '{}' (linear): {}", scenario.name, f.error));

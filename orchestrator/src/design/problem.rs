@@ -67,6 +67,10 @@ pub struct PlantSpec {
     /// Named parameter sets (fault modes, operating points) applied over `start_values`.
     #[serde(default)]
     pub variants: BTreeMap<String, BTreeMap<String, f64>>,
+    /// Variants simulated on the FMU's linearization at their initial operating point
+    /// instead of the FMU itself (in every stage).
+    #[serde(default)]
+    pub linearized: Vec<String>,
 }
 
 /// `[controller]`: the integral form `u = Ki * integral(r - z) + Kx * y` (`ki`, `kx`) or a
@@ -235,6 +239,8 @@ pub struct Scenario {
     pub references: Vec<Signal>,
     pub inputs: Vec<(String, Signal)>,
     pub envelopes: Vec<Envelope>,
+    /// Runs on the FMU's linearization (its variant is in `plant.linearized`).
+    pub linearized: bool,
 }
 
 /// A validated problem.
@@ -297,6 +303,11 @@ impl Problem {
             .map_err(|e| format!("controller: {e}"))?;
         if file.scenarios.is_empty() {
             return Err("no [[scenario]]".into());
+        }
+        for v in &file.plant.linearized {
+            if v != "nominal" && !file.plant.variants.contains_key(v) {
+                return Err(format!("plant.linearized: no plant variant '{v}'"));
+            }
         }
         let values = |m: &BTreeMap<String, f64>| {
             m.iter()
@@ -399,6 +410,7 @@ impl Problem {
                 }
                 envelopes.push(env);
             }
+            let linearized = file.plant.linearized.contains(&variant);
             scenarios.push(Scenario {
                 name: s.name.clone(),
                 variant,
@@ -406,6 +418,7 @@ impl Problem {
                 references,
                 inputs,
                 envelopes,
+                linearized,
             });
         }
         let objective = match &file.objective {
@@ -464,6 +477,7 @@ mod tests {
 fmu = "lag.fmu"
 start_values = { k = 1.0 }
 variants = { slow = { tau = 2.0 } }
+linearized = ["slow"]
 
 [controller]
 controls = ["u"]
@@ -504,6 +518,7 @@ upper = [[0.0, 5.0]]
         assert_eq!(p.space.names(), ["ki[1,1]"]);
         let s = &p.scenarios[0];
         assert_eq!(s.variant, "slow");
+        assert!(s.linearized);
         assert_eq!(s.setup.start_values.len(), 2);
         let e = &s.envelopes[0];
         assert_eq!(
@@ -518,12 +533,12 @@ upper = [[0.0, 5.0]]
     fn errors_name_the_key_and_line() {
         let e = parse(&OK.replace("variant = \"slow\"", "variant = \"fast\"")).unwrap_err();
         assert!(
-            e.contains("line 18") && e.contains("no plant variant 'fast'"),
+            e.contains("line 19") && e.contains("no plant variant 'fast'"),
             "{e}"
         );
         let e = parse(&OK.replace("signal = \"rate(u)\"", "signal = \"rate(y)\"")).unwrap_err();
         assert!(
-            e.contains("line 30") && e.contains("rate() applies to controls"),
+            e.contains("line 31") && e.contains("rate() applies to controls"),
             "{e}"
         );
         let e = parse(&OK.replace("\"ki[1,1]\" = [0.0, 10.0]", "\"ki[1,2]\" = [0.0, 10.0]")).unwrap_err();
