@@ -58,7 +58,12 @@ pub fn write_svg(path: &Path, panels: &[Panel], x_label: &str) -> Result<(), Str
             .draw()
             .map_err(|e| err(&e))?;
         for (i, (name, pts)) in panel.lines.iter().enumerate() {
-            let color = COLORS[i % COLORS.len()];
+            // Envelope bounds in grey, signals in colour.
+            let color = if matches!(name.as_str(), "upper" | "lower") {
+                RGBColor(110, 110, 110)
+            } else {
+                COLORS[i % COLORS.len()]
+            };
             chart
                 .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(2)))
                 .map_err(|e| err(&e))?

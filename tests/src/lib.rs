@@ -58,10 +58,15 @@ pub fn fmu(name: &str) -> PathBuf {
     target().join("fmu").join(format!("{name}.fmu"))
 }
 
+/// Path of the built `fmusyn` binary.
+pub fn fmusyn_binary() -> PathBuf {
+    ensure_built();
+    target().join("release").join("fmusyn")
+}
+
 /// Runs the `fmusyn` binary in `dir`.
 pub fn fmusyn(dir: &Path, args: &[&str]) -> Output {
-    ensure_built();
-    Command::new(target().join("release").join("fmusyn"))
+    Command::new(fmusyn_binary())
         .current_dir(dir)
         .args(args)
         .output()

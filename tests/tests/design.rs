@@ -240,6 +240,49 @@ fn the_launcher_design_reaches_the_seed_violation_from_the_documented_start() {
 }
 
 #[test]
+fn ctrl_c_ends_the_run_with_the_best_design_written() {
+    let dir = tempfile::tempdir().unwrap();
+    // Minimum pitch-nozzle energy under the tracking envelopes: tens of iterations.
+    let text = std::fs::read_to_string(launcher_problem(dir.path()))
+        .unwrap()
+        .replace("stages = [\"linear\", \"nonlinear\"]", "stages = [\"nonlinear\"]");
+    let energy = format!(
+        "{text}\n[objective]\nscenario = \"pitch\"\nsignal = \"beta_z\"\nkind = \"integral_square\"\n"
+    );
+    std::fs::write(dir.path().join("energy.toml"), energy).unwrap();
+    let mut child = std::process::Command::new(fmusyn_tests::fmusyn_binary())
+        .current_dir(dir.path())
+        .args(["design", "energy.toml", "--out", "out", "--quiet"])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The first checkpoint is written after the start is evaluated; interrupt then.
+    let checkpoint = dir.path().join("out/checkpoint.json");
+    let t0 = std::time::Instant::now();
+    while !checkpoint.exists() {
+        assert!(t0.elapsed().as_secs() < 60, "no checkpoint");
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    let kill = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("interrupted; the best design so far is in"), "{err}");
+    let r = json(&dir.path().join("out/result.json"));
+    assert_eq!(r["status"], "interrupted");
+    assert!(
+        r["iterations"].as_u64().unwrap() < 20,
+        "stopped early: {}",
+        r["iterations"]
+    );
+    assert!(r["design"].as_object().unwrap().len() == 27);
+}
+
+#[test]
 fn a_variant_can_run_on_the_linearization() {
     let dir = tempfile::tempdir().unwrap();
     let problem = launcher_problem(dir.path());
