@@ -250,7 +250,7 @@ fn ctrl_c_ends_the_run_with_the_best_design_written() {
         "{text}\n[objective]\nscenario = \"pitch\"\nsignal = \"beta_z\"\nkind = \"integral_square\"\n"
     );
     std::fs::write(dir.path().join("energy.toml"), energy).unwrap();
-    let mut child = std::process::Command::new(fmusyn_tests::fmusyn_binary())
+    let child = std::process::Command::new(fmusyn_tests::fmusyn_binary())
         .current_dir(dir.path())
         .args(["design", "energy.toml", "--out", "out", "--quiet"])
         .stderr(std::process::Stdio::piped())
