@@ -157,7 +157,7 @@ fn envelope_panel(
     let unit = if env.scale == 1.0 {
         String::new()
     } else {
-        format!("units of {}", env.scale)
+        format!("signal / {:.6} (the unit of the bounds)", env.scale)
     };
     Ok(Panel {
         title: format!("{} ({})", env.name, if env.hard { "hard" } else { "soft" }),
