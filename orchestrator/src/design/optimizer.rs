@@ -134,17 +134,14 @@ pub fn optimize(
     if history.is_empty() {
         history.push(record(0, &point, 0.0, 0.0, delta));
     }
+    let state = |it: usize, p: &Point, delta: f64, history: &[Record]| Checkpoint {
+        iteration: it,
+        kappa: p.kappa.clone(),
+        delta,
+        history: history.to_vec(),
+    };
     let last = history.last().expect("history has its first row").clone();
-    observe(
-        &last,
-        &point,
-        &Checkpoint {
-            iteration: it,
-            kappa: point.kappa.clone(),
-            delta,
-            history: history.clone(),
-        },
-    );
+    observe(&last, &point, &state(it, &point, delta, &history));
     let mut status = Status::MaxIterations;
     while it < o.max_iterations {
         if point.max_violation() == 0.0 && !point.smooth {
@@ -215,16 +212,7 @@ pub fn optimize(
         timed(&mut sim_s, t);
         let r = record(it, &point, step, xi, delta);
         history.push(r.clone());
-        observe(
-            &r,
-            &point,
-            &Checkpoint {
-                iteration: it,
-                kappa: point.kappa.clone(),
-                delta,
-                history: history.clone(),
-            },
-        );
+        observe(&r, &point, &state(it, &point, delta, &history));
     }
     if point.max_violation() == 0.0 && !point.smooth {
         status = Status::Solved;
