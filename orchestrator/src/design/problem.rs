@@ -256,8 +256,12 @@ pub struct Problem {
     pub options: Options,
 }
 
-fn line_of(text: &str, offset: usize) -> usize {
-    text[..offset.min(text.len())].matches('\n').count() + 1
+/// `line L, column C` (both 1-based) of a byte offset.
+fn position(text: &str, offset: usize) -> String {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rfind('\n').map_or(before.len(), |i| before.len() - i - 1) + 1;
+    format!("line {line}, column {column}")
 }
 
 impl Problem {
@@ -270,7 +274,7 @@ impl Problem {
     fn parse(path: &Path, text: &str) -> Result<Problem, String> {
         let file: ProblemFile = toml::from_str(text).map_err(|e| one_line(&e.to_string()))?;
         let base = path.parent().unwrap_or(Path::new("."));
-        let at = |s: &Spanned<String>| format!("line {}", line_of(text, s.span().start));
+        let at = |s: &Spanned<String>| position(text, s.span().start);
         let c = &file.controller;
         let gains = Gains {
             ki: c.ki.clone(),
@@ -533,7 +537,7 @@ upper = [[0.0, 5.0]]
     fn errors_name_the_key_and_line() {
         let e = parse(&OK.replace("variant = \"slow\"", "variant = \"fast\"")).unwrap_err();
         assert!(
-            e.contains("line 19") && e.contains("no plant variant 'fast'"),
+            e.contains("line 19, column 11") && e.contains("no plant variant 'fast'"),
             "{e}"
         );
         let e = parse(&OK.replace("signal = \"rate(u)\"", "signal = \"rate(y)\"")).unwrap_err();
