@@ -17,11 +17,20 @@ use nalgebra::{DMatrix, DVector};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::Path;
+use toml::Spanned;
 
-/// Gain matrices as written: either `ki` and `kx` (integral form) or `ak`, `bk`, `ck`,
-/// `dk` (state-space form), rows as arrays.
+/// A controller as written (TOML): the `[controller]` section of a design problem, or the
+/// file of `fmusyn simulate --controller`. Gains are given either as `ki` and `kx`
+/// (integral form) or as `ak`, `bk`, `ck`, `dk` (state-space form), rows as arrays.
 #[derive(Clone, Debug, Default, Deserialize)]
-pub struct Gains {
+#[serde(deny_unknown_fields)]
+pub struct ControllerFile {
+    /// FMU inputs driven by the controller (u).
+    pub controls: Vec<String>,
+    /// FMU outputs that track the references (z).
+    pub regulated: Vec<String>,
+    /// FMU outputs fed back (y).
+    pub measured: Vec<String>,
     /// Integral gains, one row per control, one column per regulated output.
     pub ki: Option<Vec<Vec<f64>>>,
     /// Proportional gains, one row per control, one column per measurement.
@@ -34,27 +43,15 @@ pub struct Gains {
     pub ck: Option<Vec<Vec<f64>>>,
     /// `dim u x (dim z + dim y)`.
     pub dk: Option<Vec<Vec<f64>>>,
-}
-
-/// The controller file (TOML) of `fmusyn simulate --controller`.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ControllerFile {
-    /// FMU inputs driven by the controller (u).
-    pub controls: Vec<String>,
-    /// FMU outputs that track the references (z).
-    pub regulated: Vec<String>,
-    /// FMU outputs fed back (y).
-    pub measured: Vec<String>,
-    pub ki: Option<Vec<Vec<f64>>>,
-    pub kx: Option<Vec<Vec<f64>>>,
-    pub ak: Option<Vec<Vec<f64>>>,
-    pub bk: Option<Vec<Vec<f64>>>,
-    pub ck: Option<Vec<Vec<f64>>>,
-    pub dk: Option<Vec<Vec<f64>>>,
-    /// Step amplitudes at t = 0 on regulated outputs, by name (default 0).
+    /// Simulation only: step amplitudes at t = 0 on regulated outputs, by name.
     #[serde(default)]
     pub reference: BTreeMap<String, f64>,
+    /// Design only: entries kept at their start value, by name (`"kx[2,5]"`, 1-based).
+    #[serde(default)]
+    pub fixed: Vec<Spanned<String>>,
+    /// Design only: `"ki[1,1]" = [lower, upper]`.
+    #[serde(default)]
+    pub bounds: BTreeMap<String, [f64; 2]>,
 }
 
 /// Which form the controller was given in (it decides the names of the design variables).
@@ -91,13 +88,9 @@ fn matrix(rows: &[Vec<f64>], nrows: usize, ncols: usize, what: &str) -> Result<D
 }
 
 impl Controller {
-    /// Checks names and shapes; `gains` holds one of the two forms.
-    pub fn new(
-        controls: Vec<String>,
-        regulated: Vec<String>,
-        measured: Vec<String>,
-        g: &Gains,
-    ) -> Result<Self, String> {
+    /// Checks names and shapes of a controller as written.
+    pub fn new(g: &ControllerFile) -> Result<Self, String> {
+        let (controls, regulated, measured) = (g.controls.clone(), g.regulated.clone(), g.measured.clone());
         let (nu, nz, ny) = (controls.len(), regulated.len(), measured.len());
         if nu == 0 {
             return Err("controls is empty".into());
@@ -146,15 +139,7 @@ impl Controller {
         let at = |e: String| format!("{}: {e}", path.display());
         let text = std::fs::read_to_string(path).map_err(|e| at(e.to_string()))?;
         let f: ControllerFile = toml::from_str(&text).map_err(|e| at(one_line(&e.to_string())))?;
-        let gains = Gains {
-            ki: f.ki,
-            kx: f.kx,
-            ak: f.ak,
-            bk: f.bk,
-            ck: f.ck,
-            dk: f.dk,
-        };
-        let c = Self::new(f.controls, f.regulated, f.measured, &gains).map_err(at)?;
+        let c = Self::new(&f).map_err(at)?;
         let mut r = vec![0.0; c.regulated.len()];
         for (name, value) in f.reference {
             r[c.regulated_index(&name).map_err(at)?] = value;
@@ -214,18 +199,20 @@ mod tests {
         v.iter().map(|s| s.to_string()).collect()
     }
 
-    fn integral() -> Controller {
-        let g = Gains {
+    fn integral_file() -> ControllerFile {
+        ControllerFile {
+            controls: names(&["u"]),
+            regulated: names(&["z"]),
+            measured: names(&["y1", "y2"]),
             ki: Some(vec![vec![2.0]]),
             kx: Some(vec![vec![-1.0, 0.5]]),
-            ..Gains::default()
-        };
-        Controller::new(names(&["u"]), names(&["z"]), names(&["y1", "y2"]), &g).unwrap()
+            ..ControllerFile::default()
+        }
     }
 
     #[test]
     fn the_integral_form_is_u_ki_xi_plus_kx_y() {
-        let c = integral();
+        let c = Controller::new(&integral_file()).unwrap();
         assert_eq!((c.form, c.order()), (Form::Integral, 1));
         // v = [r - z; y1; y2]; xi = 1.5.
         let v = DVector::from_vec(vec![0.25, 2.0, 4.0]);
@@ -246,44 +233,34 @@ mod tests {
 
     #[test]
     fn state_space_form_and_shape_errors() {
-        let g = Gains {
+        let ss = ControllerFile {
+            controls: names(&["u"]),
+            regulated: names(&["z"]),
+            measured: names(&["y"]),
             ak: Some(vec![vec![-1.0, 0.0], vec![0.0, -2.0]]),
             bk: Some(vec![vec![1.0, 0.0], vec![0.0, 1.0]]),
             ck: Some(vec![vec![1.0, 1.0]]),
             dk: Some(vec![vec![0.0, 0.5]]),
-            ..Gains::default()
+            ..ControllerFile::default()
         };
-        let c = Controller::new(names(&["u"]), names(&["z"]), names(&["y"]), &g).unwrap();
+        let c = Controller::new(&ss).unwrap();
         assert_eq!((c.form, c.order()), (Form::StateSpace, 2));
-        let bad = Gains {
+        let bad = ControllerFile {
             kx: Some(vec![vec![1.0]]),
-            ..integral_gains()
+            ..integral_file()
         };
-        let e = Controller::new(names(&["u"]), names(&["z"]), names(&["y1", "y2"]), &bad).unwrap_err();
-        assert!(e.contains("kx must be 1 x 2"), "{e}");
-        let mixed = Gains {
+        assert!(Controller::new(&bad).unwrap_err().contains("kx must be 1 x 2"));
+        let mixed = ControllerFile {
             ak: Some(vec![vec![0.0]]),
-            ..integral_gains()
+            ..integral_file()
         };
+        assert!(Controller::new(&mixed).unwrap_err().contains("either"));
+        let c = Controller::new(&integral_file()).unwrap();
         assert!(
-            Controller::new(names(&["u"]), names(&["z"]), names(&["y1", "y2"]), &mixed)
-                .unwrap_err()
-                .contains("either")
-        );
-        assert!(
-            integral()
-                .regulated_index("nope")
+            c.regulated_index("nope")
                 .unwrap_err()
                 .contains("'nope' is not a regulated output")
         );
-    }
-
-    fn integral_gains() -> Gains {
-        Gains {
-            ki: Some(vec![vec![2.0]]),
-            kx: Some(vec![vec![-1.0, 0.5]]),
-            ..Gains::default()
-        }
     }
 
     #[test]

@@ -5,7 +5,7 @@
 //! the key, and the line where the file has a position for it.
 
 use super::space::DesignSpace;
-use crate::controller::{Controller, Gains, one_line};
+use crate::controller::{Controller, ControllerFile, one_line};
 use crate::signal::{Signal, SignalSpec};
 use crate::simulate::Setup;
 use crate::variables::StartValue;
@@ -20,7 +20,8 @@ use toml::Spanned;
 #[serde(deny_unknown_fields)]
 pub struct ProblemFile {
     pub plant: PlantSpec,
-    pub controller: ControllerSpec,
+    /// `[controller]`: the form and start gains, fixed entries and bounds.
+    pub controller: ControllerFile,
     #[serde(rename = "scenario")]
     pub scenarios: Vec<ScenarioSpec>,
     /// A smooth scalar to minimize; every envelope then becomes a constraint.
@@ -71,29 +72,6 @@ pub struct PlantSpec {
     /// instead of the FMU itself (in every stage).
     #[serde(default)]
     pub linearized: Vec<String>,
-}
-
-/// `[controller]`: the integral form `u = Ki * integral(r - z) + Kx * y` (`ki`, `kx`) or a
-/// fixed-order state-space controller on `[r - z; y]` (`ak`, `bk`, `ck`, `dk`), with start
-/// values, fixed entries and bounds (see [`crate::controller`]).
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ControllerSpec {
-    pub controls: Vec<String>,
-    pub regulated: Vec<String>,
-    pub measured: Vec<String>,
-    pub ki: Option<Vec<Vec<f64>>>,
-    pub kx: Option<Vec<Vec<f64>>>,
-    pub ak: Option<Vec<Vec<f64>>>,
-    pub bk: Option<Vec<Vec<f64>>>,
-    pub ck: Option<Vec<Vec<f64>>>,
-    pub dk: Option<Vec<Vec<f64>>>,
-    /// Gains kept at their start value, by name (`"kx[2,5]"`, 1-based).
-    #[serde(default)]
-    pub fixed: Vec<Spanned<String>>,
-    /// `"ki[1,1]" = [lower, upper]`.
-    #[serde(default)]
-    pub bounds: BTreeMap<String, [f64; 2]>,
 }
 
 /// `[[scenario]]`: a plant variant, test signals, a horizon and envelopes.
@@ -276,21 +254,12 @@ impl Problem {
         let base = path.parent().unwrap_or(Path::new("."));
         let at = |s: &Spanned<String>| position(text, s.span().start);
         let c = &file.controller;
-        let gains = Gains {
-            ki: c.ki.clone(),
-            kx: c.kx.clone(),
-            ak: c.ak.clone(),
-            bk: c.bk.clone(),
-            ck: c.ck.clone(),
-            dk: c.dk.clone(),
-        };
-        let controller = Controller::new(
-            c.controls.clone(),
-            c.regulated.clone(),
-            c.measured.clone(),
-            &gains,
-        )
-        .map_err(|e| format!("controller: {e}"))?;
+        if !c.reference.is_empty() {
+            return Err(
+                "controller.reference: references belong to the scenarios ([[scenario]] references)".into(),
+            );
+        }
+        let controller = Controller::new(c).map_err(|e| format!("controller: {e}"))?;
         let mut space = DesignSpace::all_gains(&controller);
         for name in &c.fixed {
             space
