@@ -163,14 +163,17 @@ impl Controller {
     }
 
     /// The control `u = C_K xK + D_K v`.
-    pub fn output(&self, x: &DVector<f64>, v: &DVector<f64>) -> DVector<f64> {
-        &self.ck * x + &self.dk * v
+    pub fn output(&self, x: &DVector<f64>, v: &DVector<f64>, u: &mut DVector<f64>) {
+        u.gemv(1.0, &self.ck, x, 0.0);
+        u.gemv(1.0, &self.dk, v, 1.0);
     }
 
-    /// One forward-Euler step of the controller state over `h`.
-    pub fn advance(&self, x: &mut DVector<f64>, v: &DVector<f64>, h: f64) {
-        let dx = &self.ak * &*x + &self.bk * v;
-        *x += dx * h;
+    /// One forward-Euler step of the controller state over `h`; `dx` is work space of the
+    /// controller's order.
+    pub fn advance(&self, x: &mut DVector<f64>, v: &DVector<f64>, h: f64, dx: &mut DVector<f64>) {
+        dx.gemv(1.0, &self.ak, x, 0.0);
+        dx.gemv(1.0, &self.bk, v, 1.0);
+        x.axpy(h, dx, 1.0);
     }
 }
 
@@ -217,8 +220,10 @@ mod tests {
         // v = [r - z; y1; y2]; xi = 1.5.
         let v = DVector::from_vec(vec![0.25, 2.0, 4.0]);
         let mut x = DVector::from_element(1, 1.5);
-        assert_eq!(c.output(&x, &v)[0], 2.0 * 1.5 - 2.0 + 2.0);
-        c.advance(&mut x, &v, 0.1);
+        let mut u = DVector::zeros(1);
+        c.output(&x, &v, &mut u);
+        assert_eq!(u[0], 2.0 * 1.5 - 2.0 + 2.0);
+        c.advance(&mut x, &v, 0.1, &mut DVector::zeros(1));
         assert_eq!(x[0], 1.5 + 0.1 * 0.25, "xi integrates the tracking error only");
     }
 

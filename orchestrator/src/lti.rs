@@ -13,6 +13,13 @@ use nalgebra::{DMatrix, DVector};
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
+/// Steps that differ by less than 1e-12 s share a discretization: communication points
+/// `t0 + k h` give steps that differ from `h` in the last bits, and the discretizations of
+/// such steps agree to rounding.
+fn step_key(h: f64) -> u64 {
+    (h * 1e12).round() as u64
+}
+
 /// `(Ad, Bd)` for one step size.
 type Discrete = Arc<(DMatrix<f64>, DMatrix<f64>)>;
 
@@ -42,7 +49,7 @@ pub struct LtiModel {
     label: String,
     /// Indexed by value reference.
     slots: Vec<Option<Slot>>,
-    /// Discretizations by step size (bits of `h`).
+    /// Discretizations by step size ([`step_key`]).
     cache: Mutex<HashMap<u64, Discrete>>,
 }
 
@@ -78,7 +85,7 @@ impl LtiModel {
     fn discretized(&self, h: f64) -> Discrete {
         let mut cache = self.cache.lock().unwrap_or_else(|e| e.into_inner());
         cache
-            .entry(h.to_bits())
+            .entry(step_key(h))
             .or_insert_with(|| Arc::new(discretize(&self.lin.a, &self.lin.b, h)))
             .clone()
     }
@@ -163,8 +170,8 @@ impl Stepper for LtiPlant {
     }
 
     fn do_step(&mut self, h: f64) -> Result<(), FmuError> {
-        if self.current.as_ref().map(|c| c.0) != Some(h.to_bits()) {
-            self.current = Some((h.to_bits(), self.model.discretized(h)));
+        if self.current.as_ref().map(|c| c.0) != Some(step_key(h)) {
+            self.current = Some((step_key(h), self.model.discretized(h)));
         }
         // Borrowed, not cloned: an Arc clone per step would bounce its count between threads.
         let d = &self.current.as_ref().expect("set above").1;

@@ -204,7 +204,16 @@ fn run_into<P: Stepper>(
     };
     let mut y_out = vec![0.0; out_vrs.len()];
     let mut row = Vec::with_capacity(traj.names.len());
+    // Controller state and work vectors, allocated once.
     let mut xk = drive.controller.as_ref().map(|(c, _)| DVector::zeros(c.order()));
+    let (mut v, mut u, mut dxk) = match &drive.controller {
+        Some((c, _)) => (
+            DVector::zeros(c.regulated.len() + c.measured.len()),
+            DVector::zeros(c.controls.len()),
+            DVector::zeros(c.order()),
+        ),
+        None => (DVector::zeros(0), DVector::zeros(0), DVector::zeros(0)),
+    };
     let (mut z, mut y, mut r) = match &drive.controller {
         Some((c, _)) => (
             vec![0.0; c.regulated.len()],
@@ -241,16 +250,16 @@ fn run_into<P: Stepper>(
             for (ri, signal) in r.iter_mut().zip(refs) {
                 *ri = signal.value(t);
             }
-            let v = DVector::from_iterator(
-                z.len() + y.len(),
-                r.iter().zip(&z).map(|(ri, zi)| ri - zi).chain(y.iter().copied()),
-            );
-            let u = c.output(xk, &v);
+            let errors = r.iter().zip(&z).map(|(ri, zi)| ri - zi);
+            for (vi, e) in v.iter_mut().zip(errors.chain(y.iter().copied())) {
+                *vi = e;
+            }
+            c.output(xk, &v, &mut u);
             inst.set_real(u_vrs, u.as_slice())?;
             row.extend_from_slice(u.as_slice());
             row.extend_from_slice(&r);
             if let Some(&next) = grid.get(k + 1) {
-                c.advance(xk, &v, next - t);
+                c.advance(xk, &v, next - t, &mut dxk);
             }
         }
         traj.push(t, &row);

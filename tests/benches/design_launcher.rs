@@ -2,7 +2,7 @@
 //! `models/launcher/problems/tracking.toml` timed in one run: the linear stage, the
 //! nonlinear stage from its result, and the nonlinear design straight from the documented
 //! start, each with 1 and 2 worker threads; wall time, iterations, simulations, and the
-//! split between simulation, tangent QP and the rest.
+//! split between simulation, tangent QP and the rest (best of seven runs each).
 
 use fmusyn_tests::{fmu, workspace};
 use orchestrator::design::{Checkpoint, Evaluator, Outcome, Problem, optimize};
@@ -73,8 +73,8 @@ fn main() {
     for (name, linear, from) in cases {
         let mut walls = Vec::new();
         for threads in [1, 2] {
-            // Best of three.
-            let (o, sims) = (0..3)
+            // Best of seven: single runs are short and the machine's timing is noisy.
+            let (o, sims) = (0..7)
                 .map(|_| run(&p, &fmu, linear, from, threads))
                 .min_by(|a, b| a.0.timing.total_s.total_cmp(&b.0.timing.total_s))
                 .unwrap();
