@@ -73,6 +73,17 @@ pub fn fmusyn(dir: &Path, args: &[&str]) -> Output {
         .expect("fmusyn runs")
 }
 
+/// Runs the `fmusyn` binary in `dir`, asserts success and returns its stdout.
+pub fn fmusyn_ok(dir: &Path, args: &[&str]) -> String {
+    let o = fmusyn(dir, args);
+    assert!(
+        o.status.success(),
+        "fmusyn {args:?} failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
 /// The Python interpreter with FMPy: `$FMUSYN_PYTHON`, else the workspace's `.venv`.
 pub fn python() -> PathBuf {
     let p = std::env::var_os("FMUSYN_PYTHON")

@@ -1,19 +1,8 @@
 //! The `fmusyn` binary on our launcher FMU and on a foreign FMU written in C: the same
 //! binary runs both, without recompiling.
 
-use fmusyn_tests::{fmu, fmusyn, lag_fmu, workspace};
+use fmusyn_tests::{fmu, fmusyn_ok as ok, lag_fmu, workspace};
 use orchestrator::trajectory::Trajectory;
-use std::path::Path;
-
-fn ok(dir: &Path, args: &[&str]) -> String {
-    let o = fmusyn(dir, args);
-    assert!(
-        o.status.success(),
-        "fmusyn {args:?} failed: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
 
 #[test]
 fn info_lists_capabilities_variables_and_experiment() {

@@ -2,7 +2,7 @@
 //! 002 from its documented start, finite-difference sensitivities against an accurate
 //! reference, determinism across thread counts, and resuming a checkpointed run.
 
-use fmusyn_tests::{fmu, fmusyn, lag_fmu, workspace};
+use fmusyn_tests::{fmu, fmusyn, fmusyn_ok as ok, lag_fmu, workspace};
 use orchestrator::design::{Evaluator, Problem, SignalRef};
 use orchestrator::fmu::Fmu;
 use std::path::{Path, PathBuf};
@@ -39,16 +39,6 @@ lower = [[0.0, -3.0]]
 
 fn json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-}
-
-fn ok(dir: &Path, args: &[&str]) -> String {
-    let o = fmusyn(dir, args);
-    assert!(
-        o.status.success(),
-        "fmusyn {args:?}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
 /// The launcher problem, pointed at the FMU the tests built.
