@@ -82,6 +82,11 @@ impl LtiModel {
         })
     }
 
+    /// The linearization behind the model.
+    pub fn linearization(&self) -> &Linearization {
+        &self.lin
+    }
+
     fn discretized(&self, h: f64) -> Discrete {
         let mut cache = self.cache.lock().unwrap_or_else(|e| e.into_inner());
         cache

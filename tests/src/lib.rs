@@ -126,3 +126,49 @@ pub fn lag_fmu(defines: &[&str]) -> (TempDir, PathBuf) {
     fmu_pack::write_fmu(&fmu, &xml, &so, "lag").expect("zip the FMU");
     (dir, fmu)
 }
+
+/// The bundled launcher design problem, pointed at the FMU the tests built, written into
+/// `dir`.
+pub fn launcher_problem(dir: &Path) -> PathBuf {
+    let text = std::fs::read_to_string(workspace().join("models/launcher/problems/tracking.toml"))
+        .expect("the bundled launcher problem");
+    let text = text.replace(
+        "../../../target/fmu/Launcher.fmu",
+        fmu("Launcher").to_str().expect("UTF-8 path"),
+    );
+    let path = dir.join("tracking.toml");
+    std::fs::write(&path, text).expect("write the problem");
+    path
+}
+
+/// Constraints of every kind for the launcher loop beside its problem's own: the input
+/// loop over all frequencies (an interior peak), the output sensitivity on a band, an H2
+/// norm of the reference-to-attitude transfer through a shaping filter, and a weighted
+/// variance under white noise at the pitch nozzle.
+pub const LAUNCHER_EXTRA_CONSTRAINTS: &str = r#"
+[[hinf]]
+name = "input loop"
+loop = "input"
+transfer = "T"
+
+[[hinf]]
+name = "sensitivity"
+loop = "output"
+transfer = "S"
+band = [0.5, 20.0]
+bound = 2.0
+
+[[h2]]
+name = "tracking"
+from = ["ref(theta)", "ref(psi)", "ref(phi)"]
+to = ["theta", "psi", "phi"]
+filter = { num = [1.0], den = [1.0, 2.0] }
+
+[[variance]]
+name = "nozzle noise"
+from = ["beta_z"]
+to = ["q", "theta"]
+intensity = [0.5]
+output_weights = [1.0, 4.0]
+bound = 1e-3
+"#;

@@ -2,10 +2,10 @@
 //! 002 from its documented start, finite-difference sensitivities against an accurate
 //! reference, determinism across thread counts, and resuming a checkpointed run.
 
-use fmusyn_tests::{fmu, fmusyn, fmusyn_ok as ok, lag_fmu, workspace};
+use fmusyn_tests::{fmusyn, fmusyn_ok as ok, lag_fmu, launcher_problem, workspace};
 use orchestrator::design::{Evaluator, Problem, SignalRef};
 use orchestrator::fmu::Fmu;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 const PI: &str = r#"
 [plant]
@@ -39,18 +39,6 @@ lower = [[0.0, -3.0]]
 
 fn json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-}
-
-/// The launcher problem, pointed at the FMU the tests built.
-fn launcher_problem(dir: &Path) -> PathBuf {
-    let text = std::fs::read_to_string(workspace().join("models/launcher/problems/tracking.toml")).unwrap();
-    let text = text.replace(
-        "../../../target/fmu/Launcher.fmu",
-        fmu("Launcher").to_str().unwrap(),
-    );
-    let path = dir.join("tracking.toml");
-    std::fs::write(&path, text).unwrap();
-    path
 }
 
 #[test]
@@ -223,6 +211,22 @@ fn the_launcher_design_reaches_the_seed_violation_from_the_documented_start() {
     );
     let v = r["max_violation"].as_f64().unwrap();
     assert!(v <= 2e-4, "max violation {v} (seed 002: below 2e-4)");
+    // The frequency-domain and stability specifications hold together with the envelopes.
+    let rows = r["constraints"].as_array().unwrap();
+    for (name, kind) in [
+        ("robustness [nominal]", "hinf"),
+        ("stability [nominal]", "abscissa"),
+    ] {
+        let row = rows
+            .iter()
+            .find(|c| c["name"] == name)
+            .unwrap_or_else(|| panic!("no row {name}"));
+        assert_eq!(row["kind"], kind);
+        assert!(row["value"].as_f64().unwrap() <= 0.0, "{row}");
+    }
+    for f in ["sigma_robustness_nominal.svg", "poles_stability_nominal.svg"] {
+        assert!(dir.path().join("out").join(f).is_file(), "no {f}");
+    }
     eprintln!(
         "launcher: max violation {v:e} after {} linear + {} nonlinear iterations",
         stages[0]["iterations"], stages[1]["iterations"]

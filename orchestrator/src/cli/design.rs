@@ -47,6 +47,21 @@ fn stage_name(s: Stage) -> &'static str {
     }
 }
 
+/// The frequency-domain plots' data at the start and at the result.
+fn curve_pairs(ev: &Evaluator, initial: &[f64], best: &[f64]) -> Result<Vec<report::CurvePair>, String> {
+    Ok(ev
+        .lti_curves(initial)?
+        .into_iter()
+        .zip(ev.lti_curves(best)?)
+        .map(|((name, variant, initial), (_, _, last))| report::CurvePair {
+            name,
+            variant,
+            initial,
+            last,
+        })
+        .collect())
+}
+
 /// Runs the design stages and writes the report into `out`.
 pub fn design(a: DesignArgs) -> Result<()> {
     let mut problem = Problem::load(a.problem).map_err(|e| anyhow!(e))?;
@@ -183,12 +198,13 @@ pub fn design(a: DesignArgs) -> Result<()> {
             history: vec![],
         };
         let interrupted = outcome.status == Status::Interrupted;
-        last = Some((stage, outcome, ev.simulations()));
+        let curves = curve_pairs(&ev, &outcome.initial.kappa, &outcome.best.kappa).map_err(at)?;
+        last = Some((stage, outcome, curves));
         if interrupted {
             break;
         }
     }
-    let Some((stage, outcome, _)) = last else {
+    let Some((stage, outcome, curves)) = last else {
         bail!(
             "{}: every stage of the checkpoint is finished already",
             checkpoint.display()
@@ -207,7 +223,8 @@ pub fn design(a: DesignArgs) -> Result<()> {
     );
     result["stage"] = json!(stage);
     result["stages"] = json!(saved.stages);
-    report::write_all(a.out, &problem, &outcome, &saved.finished, &result).map_err(|e| anyhow!(e))?;
+    report::write_all(a.out, &problem, &outcome, &saved.finished, &result, &curves)
+        .map_err(|e| anyhow!(e))?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&result)?);
     } else if !a.quiet {

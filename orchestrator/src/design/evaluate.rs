@@ -13,15 +13,16 @@
 //! deterministic, so serial and parallel runs give the same bits.
 
 use super::envelope::{Violation, signal_at, signal_values};
+use super::lti_evaluate::{LtiCheck, LtiCurve, LtiValue};
 use super::problem::{Objective, ObjectiveKind, Problem, SignalRef};
 use crate::controller::Controller;
 use crate::fmu::{Fmu, Instance, Kind};
 use crate::linearize::linearize;
 use crate::lti::LtiModel;
-use crate::simulate::{Drive, initialize, run};
+use crate::simulate::{Drive, Setup, initialize, run};
 use crate::trajectory::Trajectory;
 use rayon::prelude::*;
-use std::collections::HashMap;
+use std::collections::BTreeMap;
 use std::sync::Arc;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -34,6 +35,8 @@ pub struct Point {
     pub responses: Vec<Trajectory>,
     /// Per scenario, per envelope.
     pub violations: Vec<Vec<Violation>>,
+    /// Per frequency-domain or stability constraint and plant variant.
+    pub lti: Vec<LtiValue>,
     /// The objective: the soft violation `max(0, max over soft envelopes)`, or the
     /// problem's smooth objective if it has one.
     pub f: f64,
@@ -131,6 +134,10 @@ pub struct Evaluator<'a> {
     /// Per scenario, the linear model it runs on (shared between scenarios of a variant),
     /// or `None` for the FMU itself.
     linear: Vec<Option<Arc<LtiModel>>>,
+    /// Linearizations by plant variant, made once.
+    models: BTreeMap<String, Arc<LtiModel>>,
+    /// One per frequency-domain or stability constraint and variant.
+    lti: Vec<LtiCheck>,
     pool: Mutex<Vec<Instance>>,
     simulations: AtomicUsize,
 }
@@ -173,10 +180,24 @@ impl<'a> Evaluator<'a> {
             problem,
             fmu,
             linear: Vec::new(),
+            models: BTreeMap::new(),
+            lti: Vec::new(),
             pool: Mutex::new(Vec::new()),
             simulations: AtomicUsize::new(0),
         };
         ev.linear = ev.linear_models(|s| s.linearized)?;
+        for (i, k) in problem.lti.iter().enumerate() {
+            for v in &k.variants {
+                let model = ev.model(v)?;
+                ev.lti.push(LtiCheck::new(
+                    k,
+                    i,
+                    v,
+                    model.linearization(),
+                    &problem.controller,
+                )?);
+            }
+        }
         Ok(ev)
     }
 
@@ -187,36 +208,45 @@ impl<'a> Evaluator<'a> {
         Ok(ev)
     }
 
-    /// Linear models of the FMU at each variant's initial operating point (through Model
-    /// Exchange), for the scenarios `pick` chooses; discretized once per step size.
+    /// The linear model of the FMU at the initial operating point of `variant` (through
+    /// Model Exchange), made on first use; discretized once per step size.
+    fn model(&mut self, variant: &str) -> Result<Arc<LtiModel>, String> {
+        if let Some(m) = self.models.get(variant) {
+            return Ok(m.clone());
+        }
+        let setup = Setup {
+            start_time: 0.0,
+            stop_time: 1.0,
+            step: 1.0,
+            start_values: self.problem.variants[variant].clone(),
+        };
+        let lin = linearize(self.fmu, &setup).map_err(|e| format!("linearizing variant '{variant}': {e}"))?;
+        let m = Arc::new(LtiModel::new(
+            lin,
+            self.fmu.description(),
+            &self.fmu.path().display().to_string(),
+        )?);
+        self.models.insert(variant.to_owned(), m.clone());
+        Ok(m)
+    }
+
+    /// Per scenario, its variant's linear model if `pick` chooses the scenario.
     fn linear_models(
-        &self,
+        &mut self,
         pick: impl Fn(&super::problem::Scenario) -> bool,
     ) -> Result<Vec<Option<Arc<LtiModel>>>, String> {
-        let mut by_variant: HashMap<&str, Arc<LtiModel>> = HashMap::new();
-        let mut models = Vec::new();
-        for s in self.problem.scenarios.iter() {
-            if !pick(s) {
-                models.push(None);
-                continue;
-            }
-            let model = match by_variant.get(s.variant.as_str()) {
-                Some(m) => m.clone(),
-                None => {
-                    let lin = linearize(self.fmu, &s.setup)
-                        .map_err(|e| format!("linearizing variant '{}': {e}", s.variant))?;
-                    let m = Arc::new(LtiModel::new(
-                        lin,
-                        self.fmu.description(),
-                        &self.fmu.path().display().to_string(),
-                    )?);
-                    by_variant.insert(&s.variant, m.clone());
-                    m
+        let problem = self.problem;
+        problem
+            .scenarios
+            .iter()
+            .map(|s| {
+                if pick(s) {
+                    self.model(&s.variant).map(Some)
+                } else {
+                    Ok(None)
                 }
-            };
-            models.push(Some(model));
-        }
-        Ok(models)
+            })
+            .collect()
     }
 
     /// Simulations run so far.
@@ -282,20 +312,79 @@ impl<'a> Evaluator<'a> {
             }
             violations.push(vs);
         }
+        let lti = self.lti_values(kappa)?;
+        for v in &lti {
+            if v.hard {
+                g = Some(g.map_or(v.violation, |g| g.max(v.violation)));
+            } else {
+                f = f.max(v.violation);
+            }
+        }
         if let Some(obj) = &self.problem.objective {
             f = objective_value(obj, &responses[obj.scenario])?;
         }
         if f.is_nan() || g.is_some_and(f64::is_nan) {
-            return Err("a constrained signal or the objective is NaN".into());
+            return Err("a constrained signal, a frequency-domain measure or the objective is NaN".into());
         }
         Ok(Point {
             kappa: kappa.to_vec(),
             responses,
             violations,
+            lti,
             f,
             g,
             smooth,
         })
+    }
+
+    /// Whether the constraint goes into `g` (hard, or every constraint with a smooth objective).
+    fn lti_hard(&self, check: &LtiCheck) -> bool {
+        self.problem.lti[check.constraint].hard || self.problem.objective.is_some()
+    }
+
+    /// The frequency-domain and stability constraints at `kappa`.
+    fn lti_values(&self, kappa: &[f64]) -> Result<Vec<LtiValue>, String> {
+        let c = self.controller(kappa);
+        self.lti
+            .par_iter()
+            .map(|chk| chk.value(&self.problem.lti[chk.constraint], &c, self.lti_hard(chk)))
+            .collect()
+    }
+
+    /// The tangent pieces of every frequency-domain or stability constraint at `kappa`, in
+    /// the order of [`Point::lti`], with analytic gradients.
+    pub fn lti_pieces(&self, kappa: &[f64]) -> Result<Vec<Vec<Piece>>, String> {
+        let c = self.controller(kappa);
+        self.lti
+            .par_iter()
+            .map(|chk| {
+                let k = &self.problem.lti[chk.constraint];
+                chk.pieces(
+                    k,
+                    &c,
+                    &self.problem.space,
+                    &self.problem.options,
+                    self.lti_hard(chk),
+                )
+            })
+            .collect()
+    }
+
+    /// What the report plots for every frequency-domain or stability constraint at `kappa`,
+    /// as `(constraint name, variant, curve)`.
+    pub fn lti_curves(&self, kappa: &[f64]) -> Result<Vec<(String, String, LtiCurve)>, String> {
+        let c = self.controller(kappa);
+        self.lti
+            .iter()
+            .map(|chk| {
+                let k = &self.problem.lti[chk.constraint];
+                Ok((
+                    k.name.clone(),
+                    chk.variant.clone(),
+                    chk.curve(k, &c, &self.problem.options)?,
+                ))
+            })
+            .collect()
     }
 
     /// Responses and constraint values of every scenario at `kappa`.
@@ -374,6 +463,7 @@ impl<'a> Evaluator<'a> {
                 }
             }
         }
+        pieces.extend(self.lti_pieces(kappa)?.into_iter().flatten());
         if let Some(obj) = &self.problem.objective {
             let grad = (0..kappa.len())
                 .map(|j| sens.derivative_of(obj.scenario, j, |t| objective_value(obj, t)))

@@ -8,6 +8,9 @@
 
 mod envelope;
 mod evaluate;
+pub mod interconnect;
+mod lti_constraint;
+mod lti_evaluate;
 mod optimizer;
 mod problem;
 pub mod report;
@@ -16,6 +19,8 @@ mod tangent;
 
 pub use envelope::{Violation, signal_values};
 pub use evaluate::{Evaluator, Piece, Point, Sensitivities};
+pub use lti_constraint::{LtiConstraint, LtiKind};
+pub use lti_evaluate::{LtiCurve, LtiValue};
 pub use optimizer::{Checkpoint, Outcome, Record, Status, Timing, optimize, progress};
 pub use problem::{Envelope, Objective, ObjectiveKind, Options, Problem, Scenario, SignalRef, Stage};
 pub use space::{DesignSpace, DesignVar, Gain};

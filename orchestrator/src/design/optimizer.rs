@@ -241,6 +241,7 @@ mod tests {
             kappa: vec![],
             responses: vec![],
             violations: vec![],
+            lti: vec![],
             f,
             g,
             smooth: false,

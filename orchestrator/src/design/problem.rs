@@ -4,6 +4,7 @@
 //! errors (a signal that is not a variable of the FMU, a bound on an unknown gain) name
 //! the key, and the line where the file has a position for it.
 
+use super::lti_constraint::{AbscissaSpec, LtiConstraint, NormSpec};
 use super::space::DesignSpace;
 use crate::controller::{Controller, ControllerFile, one_line};
 use crate::signal::{Signal, SignalSpec};
@@ -22,11 +23,20 @@ pub struct ProblemFile {
     pub plant: PlantSpec,
     /// `[controller]`: the form and start gains, fixed entries and bounds.
     pub controller: ControllerFile,
-    #[serde(rename = "scenario")]
+    #[serde(default, rename = "scenario")]
     pub scenarios: Vec<ScenarioSpec>,
     /// A smooth scalar to minimize; every envelope then becomes a constraint.
     #[serde(default)]
     pub objective: Option<ObjectiveSpec>,
+    /// Frequency-domain and stability constraints on linearized closed loops.
+    #[serde(default)]
+    pub abscissa: Vec<AbscissaSpec>,
+    #[serde(default)]
+    pub hinf: Vec<NormSpec>,
+    #[serde(default)]
+    pub h2: Vec<NormSpec>,
+    #[serde(default)]
+    pub variance: Vec<NormSpec>,
     #[serde(default)]
     pub options: Options,
 }
@@ -138,6 +148,11 @@ pub struct Options {
     pub central_differences: bool,
     /// Local maxima of each envelope's violation kept in the tangent program.
     pub samples_per_envelope: usize,
+    /// Local peaks of each H-infinity constraint kept beside the peak (nearly active
+    /// frequencies).
+    pub peaks_per_band: usize,
+    /// Leading closed-loop modes of each abscissa constraint kept in the tangent program.
+    pub modes_per_abscissa: usize,
     /// The stages run in order, each starting from the previous one's result:
     /// `"linear"` (the FMU's linearization per variant) and `"nonlinear"` (the FMU).
     pub stages: Vec<Stage>,
@@ -163,6 +178,8 @@ impl Default for Options {
             model_tolerance: 1e-12,
             central_differences: false,
             samples_per_envelope: 12,
+            peaks_per_band: 8,
+            modes_per_abscissa: 4,
             stages: vec![Stage::Nonlinear],
         }
     }
@@ -231,6 +248,10 @@ pub struct Problem {
     pub space: DesignSpace,
     pub scenarios: Vec<Scenario>,
     pub objective: Option<Objective>,
+    /// Constraints on linearized closed loops.
+    pub lti: Vec<LtiConstraint>,
+    /// Start values of every plant variant (`"nominal"`: the plant's own).
+    pub variants: BTreeMap<String, Vec<StartValue>>,
     pub options: Options,
 }
 
@@ -274,9 +295,6 @@ impl Problem {
         space
             .check_start(&controller)
             .map_err(|e| format!("controller: {e}"))?;
-        if file.scenarios.is_empty() {
-            return Err("no [[scenario]]".into());
-        }
         for v in &file.plant.linearized {
             if v != "nominal" && !file.plant.variants.contains_key(v) {
                 return Err(format!("plant.linearized: no plant variant '{v}'"));
@@ -425,6 +443,36 @@ impl Problem {
         if o.stages.is_empty() {
             return Err("options.stages is empty".into());
         }
+        let mut variants = BTreeMap::from([("nominal".to_owned(), values(&file.plant.start_values))]);
+        for (name, v) in &file.plant.variants {
+            let mut all = values(&file.plant.start_values);
+            all.extend(values(v));
+            variants.insert(name.clone(), all);
+        }
+        let mut lti = Vec::new();
+        for (i, spec) in file.abscissa.iter().enumerate() {
+            lti.push(LtiConstraint::abscissa(spec, i)?);
+        }
+        for (table, specs) in [
+            ("hinf", &file.hinf),
+            ("h2", &file.h2),
+            ("variance", &file.variance),
+        ] {
+            for (i, spec) in specs.iter().enumerate() {
+                lti.push(LtiConstraint::norm(spec, table, i, &controller)?);
+            }
+        }
+        if scenarios.is_empty() && lti.is_empty() {
+            return Err("nothing to design for: no [[scenario]] and no [[abscissa]], [[hinf]], [[h2]] or [[variance]]".into());
+        }
+        for (i, k) in lti.iter().enumerate() {
+            if lti[..i].iter().any(|o| o.name == k.name) {
+                return Err(format!("{} '{}': the name is used twice", k.kind.label(), k.name));
+            }
+            if let Some(v) = k.variants.iter().find(|v| !variants.contains_key(*v)) {
+                return Err(format!("{} '{}': no plant variant '{v}'", k.kind.label(), k.name));
+            }
+        }
         Ok(Problem {
             path: path.to_path_buf(),
             fmu: base.join(&file.plant.fmu),
@@ -436,6 +484,8 @@ impl Problem {
             space,
             scenarios,
             objective,
+            lti,
+            variants,
             options: file.options,
         })
     }
@@ -500,6 +550,41 @@ upper = [[0.0, 5.0]]
         );
         assert!(s.envelopes[1].signal.rate && s.envelopes[1].hard);
         assert_eq!(p.sha256.len(), 64);
+    }
+
+    #[test]
+    fn frequency_constraints_are_validated_with_the_problem() {
+        let extra = "\n[[abscissa]]\nbound = -0.5\nhard = true\nvariants = [\"nominal\", \"slow\"]\n\n[[hinf]]\nname = \"robust\"\nloop = \"input\"\ntransfer = \"T\"\nband = [10.0, inf]\nbound = 0.5\n";
+        let p = parse(&format!("{OK}{extra}")).unwrap();
+        assert_eq!(p.lti.len(), 2);
+        assert_eq!(
+            (p.lti[0].name.as_str(), p.lti[0].variants.len()),
+            ("abscissa 1", 2)
+        );
+        assert_eq!(
+            p.variants["slow"].len(),
+            2,
+            "the plant's start values and the variant's"
+        );
+        let twice = format!("{OK}{extra}\n[[h2]]\nname = \"robust\"\nfrom = [\"u\"]\nto = [\"y\"]\n");
+        assert!(
+            parse(&twice)
+                .unwrap_err()
+                .contains("h2 'robust': the name is used twice")
+        );
+        let unknown = extra.replace("\"slow\"", "\"fast\"");
+        assert!(
+            parse(&format!("{OK}{unknown}"))
+                .unwrap_err()
+                .contains("no plant variant 'fast'")
+        );
+        let only = format!("{}{extra}", &OK[..OK.find("[[scenario]]").unwrap()]);
+        assert!(
+            parse(&only).unwrap().scenarios.is_empty(),
+            "constraints alone make a problem"
+        );
+        let none = &OK[..OK.find("[[scenario]]").unwrap()];
+        assert!(parse(none).unwrap_err().contains("nothing to design for"));
     }
 
     #[test]

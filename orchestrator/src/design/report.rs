@@ -4,9 +4,10 @@
 
 use super::envelope::signal_values;
 use super::evaluate::Point;
+use super::lti_evaluate::LtiCurve;
 use super::optimizer::{Outcome, Record};
 use super::problem::{Envelope, Problem, Stage};
-use crate::plot::{Panel, write_svg};
+use crate::plot::{Panel, SigmaPlot, write_poles_svg, write_sigma_svg, write_svg};
 use serde_json::{Value, json};
 use std::path::Path;
 
@@ -14,15 +15,30 @@ use std::path::Path;
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct ConstraintRow {
     pub name: String,
-    pub scenario: String,
-    pub signal: String,
+    /// `envelope`, `abscissa`, `hinf`, `h2` or `variance`.
+    pub kind: String,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub scenario: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub variant: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub signal: Option<String>,
     pub hard: bool,
     /// Largest signed violation (negative: met with that margin).
     pub value: f64,
-    pub worst_time: f64,
+    /// Envelopes: where the violation is largest (s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub worst_time: Option<f64>,
+    /// The abscissa (1/s), peak singular value, H2 norm or variance.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub measure: Option<f64>,
+    /// H-infinity: the peak frequency; abscissa: the leading pole's imaginary part (rad/s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub frequency: Option<f64>,
 }
 
-/// Every constraint at `point`.
+/// Every constraint at `point`: the envelopes, then the frequency-domain and stability
+/// constraints (one row per plant variant).
 pub fn constraints(problem: &Problem, point: &Point) -> Vec<ConstraintRow> {
     let mut rows = Vec::new();
     for (s, scenario) in problem.scenarios.iter().enumerate() {
@@ -34,13 +50,31 @@ pub fn constraints(problem: &Problem, point: &Point) -> Vec<ConstraintRow> {
                 .map_or(env.name.clone(), |(_, sig)| sig.to_owned());
             rows.push(ConstraintRow {
                 name: env.name.clone(),
-                scenario: scenario.name.clone(),
-                signal,
+                kind: "envelope".into(),
+                scenario: Some(scenario.name.clone()),
+                variant: None,
+                signal: Some(signal),
                 hard: env.hard,
                 value,
-                worst_time,
+                worst_time: Some(worst_time),
+                measure: None,
+                frequency: None,
             });
         }
+    }
+    for v in &point.lti {
+        rows.push(ConstraintRow {
+            name: format!("{} [{}]", v.name, v.variant),
+            kind: v.kind.into(),
+            scenario: None,
+            variant: Some(v.variant.clone()),
+            signal: None,
+            hard: problem.lti.iter().any(|k| k.name == v.name && k.hard),
+            value: v.violation,
+            worst_time: None,
+            measure: Some(v.measure),
+            frequency: v.frequency,
+        });
     }
     rows
 }
@@ -166,13 +200,94 @@ fn envelope_panel(
     })
 }
 
-/// Writes `result.json`, `history.csv`, `scenario_<name>.svg` and `convergence.svg`.
+/// The initial and final curves of one frequency-domain or stability constraint on one
+/// variant.
+pub struct CurvePair {
+    pub name: String,
+    pub variant: String,
+    pub initial: LtiCurve,
+    pub last: LtiCurve,
+}
+
+fn file_stem(name: &str, variant: &str) -> String {
+    format!("{name}_{variant}")
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+/// Writes `sigma_<constraint>_<variant>.svg` (H-infinity) and `poles_<...>.svg` (abscissa).
+fn write_curves(dir: &Path, curves: &[CurvePair]) -> Result<(), String> {
+    for pair in curves {
+        let stem = file_stem(&pair.name, &pair.variant);
+        let title = format!("{} [{}]", pair.name, pair.variant);
+        match (&pair.initial, &pair.last) {
+            (
+                LtiCurve::Sigma {
+                    frequencies: w0,
+                    sigma: s0,
+                    ..
+                },
+                LtiCurve::Sigma {
+                    frequencies,
+                    sigma,
+                    band,
+                    bound,
+                    active,
+                },
+            ) => {
+                let line =
+                    |w: &[f64], s: &[f64]| w.iter().copied().zip(s.iter().copied()).collect::<Vec<_>>();
+                let hi = if band.high.is_finite() {
+                    band.high
+                } else {
+                    *frequencies.last().unwrap_or(&1.0)
+                };
+                let lo = if band.low > 0.0 { band.low } else { frequencies[0] };
+                let plot = SigmaPlot {
+                    title: format!(
+                        "{title}: sigma_max(W T F) with bound {bound} on [{}, {}] rad/s",
+                        band.low, band.high
+                    ),
+                    lines: vec![
+                        ("final".into(), line(frequencies, sigma)),
+                        ("initial".into(), line(w0, s0)),
+                    ],
+                    bound: vec![(lo, *bound), (hi, *bound)],
+                    markers: active.clone(),
+                };
+                write_sigma_svg(&dir.join(format!("sigma_{stem}.svg")), &plot)?;
+            }
+            (LtiCurve::Poles { poles: p0, .. }, LtiCurve::Poles { poles, bound }) => {
+                let pts = |p: &[faer::c64]| p.iter().map(|z| (z.re, z.im)).collect::<Vec<_>>();
+                write_poles_svg(
+                    &dir.join(format!("poles_{stem}.svg")),
+                    &format!("{title}: closed-loop poles"),
+                    &[("final".into(), pts(poles)), ("initial".into(), pts(p0))],
+                    *bound,
+                )?;
+            }
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
+/// Writes `result.json`, `history.csv`, `scenario_<name>.svg`, `convergence.svg` and the
+/// frequency-domain plots.
 pub fn write_all(
     dir: &Path,
     problem: &Problem,
     outcome: &Outcome,
     history: &[(Stage, Record)],
     result: &Value,
+    curves: &[CurvePair],
 ) -> Result<(), String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let text = serde_json::to_string_pretty(result).map_err(|e| e.to_string())?;
@@ -217,7 +332,8 @@ pub fn write_all(
         y_label: "log10 of the largest violation".into(),
         lines,
     };
-    write_svg(&dir.join("convergence.svg"), &[conv], "iteration (all stages)")
+    write_svg(&dir.join("convergence.svg"), &[conv], "iteration (all stages)")?;
+    write_curves(dir, curves)
 }
 
 /// Writes a file so that a reader never sees it half written: temporary file, fsync, rename.
@@ -236,18 +352,26 @@ pub fn table(rows: &[ConstraintRow]) -> String {
     use std::fmt::Write;
     let width = rows.iter().map(|r| r.name.len()).max().unwrap_or(10).max(10);
     let mut s = format!(
-        "{:<width$}  {:<4}  {:>13}  {:>9}  status\n",
-        "constraint", "kind", "violation", "worst at"
+        "{:<width$}  {:<8}  {:<4}  {:>13}  {:<36}  status\n",
+        "constraint", "kind", "", "violation", "where"
     );
     for r in rows {
         let status = if r.value <= 0.0 { "met" } else { "VIOLATED" };
+        let at = match (r.kind.as_str(), r.worst_time, r.measure, r.frequency) {
+            (_, Some(t), _, _) => format!("worst at {t:.3} s"),
+            ("hinf", _, Some(m), Some(w)) => format!("peak {m:.4} at {w:.4} rad/s"),
+            ("abscissa", _, Some(m), w) => format!("alpha {m:.4} 1/s (pole im {:.3})", w.unwrap_or(0.0)),
+            (kind, _, Some(m), _) => format!("{} {m:.5e}", if kind == "h2" { "norm" } else { "variance" }),
+            _ => String::new(),
+        };
         let _ = writeln!(
             s,
-            "{:<width$}  {:<4}  {:>13.5e}  {:>7.3} s  {status}",
+            "{:<width$}  {:<8}  {:<4}  {:>13.5e}  {:<36}  {status}",
             r.name,
+            r.kind,
             if r.hard { "hard" } else { "soft" },
             r.value,
-            r.worst_time
+            at
         );
     }
     s

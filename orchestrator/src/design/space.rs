@@ -26,6 +26,19 @@ pub struct DesignVar {
     pub upper: f64,
 }
 
+impl DesignVar {
+    /// Row and column of the entry in the stacked gain `[[A_K, B_K], [C_K, D_K]]` of a
+    /// controller of order `k`.
+    pub fn stacked_index(&self, k: usize) -> (usize, usize) {
+        match self.gain {
+            Gain::Ak => (self.row, self.col),
+            Gain::Bk => (self.row, k + self.col),
+            Gain::Ck => (k + self.row, self.col),
+            Gain::Dk => (k + self.row, k + self.col),
+        }
+    }
+}
+
 /// The free entries, in a fixed order (matrix by matrix, row-major).
 #[derive(Clone, Debug, PartialEq)]
 pub struct DesignSpace {

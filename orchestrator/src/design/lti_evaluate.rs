@@ -1,0 +1,271 @@
+//! The frequency-domain and stability constraints at a design: one [`LtiCheck`] per
+//! constraint and plant variant gives the value, the tangent pieces (analytic gradients
+//! through the closed-loop interconnection) and the curves for the plots.
+//!
+//! H-infinity and H2 measures are norms of a stable closed loop: when the linearized loop
+//! is unstable they are infinite (the line search then rejects the step), and asking for
+//! their pieces there is an error, since the norm has no gradient.
+
+use super::evaluate::Piece;
+use super::interconnect::{ClosedLoop, Generalized, Input, Output};
+use super::lti_constraint::{InputName, LtiConstraint, LtiKind, OutputName};
+use super::problem::Options;
+use super::space::DesignSpace;
+use crate::controller::Controller;
+use crate::linearize::Linearization;
+use crate::norms::hinf::{self, Band};
+use crate::norms::{MatrixGradient, abscissa, h2};
+use faer::c64;
+
+/// The value of one constraint on one variant.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct LtiValue {
+    pub name: String,
+    pub variant: String,
+    pub kind: &'static str,
+    pub hard: bool,
+    /// The spectral abscissa (1/s), the peak singular value, the H2 norm or the variance.
+    pub measure: f64,
+    /// Signed violation, `<= 0` when met.
+    pub violation: f64,
+    /// H-infinity: where the peak is (rad/s); abscissa: imaginary part of the leading pole.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub frequency: Option<f64>,
+}
+
+/// What a plot of one check shows.
+#[derive(Clone, Debug)]
+pub enum LtiCurve {
+    /// `sigma_max` of the weighted transfer over frequency, with the bound on the band
+    /// and the frequencies kept in the tangent program.
+    Sigma {
+        frequencies: Vec<f64>,
+        sigma: Vec<f64>,
+        band: Band,
+        bound: f64,
+        active: Vec<(f64, f64)>,
+    },
+    /// Closed-loop poles with the abscissa bound.
+    Poles { poles: Vec<c64>, bound: f64 },
+    /// A norm without a plot of its own.
+    None,
+}
+
+/// One constraint on one plant variant: its generalized plant, ready to close.
+pub struct LtiCheck {
+    pub constraint: usize,
+    pub variant: String,
+    plant: Generalized,
+}
+
+impl LtiCheck {
+    /// Resolves the names of `k` against the linearization of `variant`.
+    pub fn new(
+        k: &LtiConstraint,
+        constraint: usize,
+        variant: &str,
+        lin: &Linearization,
+        c: &Controller,
+    ) -> Result<Self, String> {
+        let err = |e: String| format!("{} '{}': {e}", k.kind.label(), k.name);
+        let inputs = k
+            .inputs
+            .iter()
+            .map(|i| match i {
+                InputName::Known(i) => Ok(*i),
+                InputName::Fmu(n) => lin
+                    .inputs
+                    .iter()
+                    .position(|x| x == n)
+                    .map(Input::Disturbance)
+                    .ok_or_else(|| format!("'{n}' is neither an FMU input nor ref(<regulated output>)")),
+            })
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(err)?;
+        let outputs = k
+            .outputs
+            .iter()
+            .map(|o| match o {
+                OutputName::Known(o) => Ok(*o),
+                OutputName::Fmu(n) => lin
+                    .outputs
+                    .iter()
+                    .position(|x| x == n)
+                    .map(Output::Plant)
+                    .ok_or_else(|| {
+                        format!("'{n}' is neither an FMU output, a control nor error(<regulated output>)")
+                    }),
+            })
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(err)?;
+        let plain = Generalized::new(lin, c, &inputs, &outputs).map_err(err)?;
+        let plant = if k.kind == LtiKind::Abscissa {
+            plain
+        } else {
+            plain.weighted(&k.filter, &k.weight).map_err(err)?
+        };
+        Ok(LtiCheck {
+            constraint,
+            variant: variant.to_owned(),
+            plant,
+        })
+    }
+
+    fn close(&self, k: &LtiConstraint, c: &Controller) -> Result<(ClosedLoop, f64), String> {
+        let cl = self
+            .plant
+            .close(c)
+            .map_err(|e| format!("{} '{}' ({}): {e}", k.kind.label(), k.name, self.variant))?;
+        let alpha = abscissa::spectral_abscissa(&cl.sys.a)?;
+        Ok((cl, alpha))
+    }
+
+    /// The constraint's value at controller `c`.
+    pub fn value(&self, k: &LtiConstraint, c: &Controller, hard: bool) -> Result<LtiValue, String> {
+        let (cl, alpha) = self.close(k, c)?;
+        let mut frequency = None;
+        let measure = match k.kind {
+            LtiKind::Abscissa => {
+                frequency = abscissa::eigenvalues(&cl.sys.a)?.first().map(|l| l.im.abs());
+                alpha
+            }
+            _ if alpha >= 0.0 => f64::INFINITY,
+            LtiKind::Hinf(band) => {
+                let p = hinf::peak(&cl.sys, band)?;
+                frequency = Some(p.frequency);
+                p.value
+            }
+            LtiKind::H2 => h2::norm(&cl.sys)?.0,
+            LtiKind::Variance => h2::squared_norm(&cl.sys)?.0,
+        };
+        Ok(LtiValue {
+            name: k.name.clone(),
+            variant: self.variant.clone(),
+            kind: k.kind.label(),
+            hard,
+            measure,
+            violation: violation(k, measure),
+            frequency,
+        })
+    }
+
+    /// The tangent pieces at controller `c`: the leading modes (abscissa), the peak and
+    /// local peaks with every singular value of their top cluster (H-infinity), or the
+    /// value with its gradient (H2, variance).
+    pub fn pieces(
+        &self,
+        k: &LtiConstraint,
+        c: &Controller,
+        space: &DesignSpace,
+        o: &Options,
+        hard: bool,
+    ) -> Result<Vec<Piece>, String> {
+        let (cl, alpha) = self.close(k, c)?;
+        let order = c.order();
+        let piece = |value: f64, g: &MatrixGradient| Piece {
+            value,
+            grad: cl.design_gradient(space, order, g),
+            hard,
+        };
+        if k.kind != LtiKind::Abscissa && alpha >= 0.0 {
+            return Err(format!(
+                "{} '{}' ({}): the linearized closed loop is unstable (spectral abscissa {alpha:.4e} 1/s), so the \
+                 norm is infinite and has no gradient; start from a stabilizing design (an [[abscissa]] \
+                 constraint alone can find one)",
+                k.kind.label(),
+                k.name,
+                self.variant
+            ));
+        }
+        let (n, m, p) = (cl.sys.states(), cl.sys.inputs(), cl.sys.outputs());
+        Ok(match k.kind {
+            LtiKind::Abscissa => abscissa::leading_modes(&cl.sys.a, o.modes_per_abscissa.max(1))?
+                .into_iter()
+                .map(|mode| {
+                    let g = MatrixGradient {
+                        a: mode.grad,
+                        ..MatrixGradient::zeros(n, m, p)
+                    };
+                    piece(mode.value.re - k.bound, &g)
+                })
+                .collect(),
+            LtiKind::Hinf(band) => {
+                let mut out = Vec::new();
+                for w in kept_frequencies(&cl, band, o.peaks_per_band)? {
+                    for (s, g) in hinf::top_singular_gradients(&cl.sys, w)? {
+                        out.push(piece(s / k.bound - 1.0, &g.scaled(1.0 / k.bound)));
+                    }
+                }
+                out
+            }
+            LtiKind::H2 => {
+                let (v, g) = h2::norm(&cl.sys)?;
+                vec![piece(v / k.bound - 1.0, &g.scaled(1.0 / k.bound))]
+            }
+            LtiKind::Variance => {
+                let (v, g) = h2::squared_norm(&cl.sys)?;
+                vec![piece(v / k.bound - 1.0, &g.scaled(1.0 / k.bound))]
+            }
+        })
+    }
+
+    /// What the report plots for this check at controller `c`.
+    pub fn curve(&self, k: &LtiConstraint, c: &Controller, o: &Options) -> Result<LtiCurve, String> {
+        let (cl, _) = self.close(k, c)?;
+        Ok(match k.kind {
+            LtiKind::Abscissa => LtiCurve::Poles {
+                poles: abscissa::eigenvalues(&cl.sys.a)?,
+                bound: k.bound,
+            },
+            LtiKind::Hinf(band) => {
+                let wide = hinf::grid(
+                    &cl.sys,
+                    Band {
+                        low: 0.0,
+                        high: f64::INFINITY,
+                    },
+                );
+                let (lo, hi) = (
+                    wide[1].min(band.low.max(1e-3)),
+                    wide[wide.len() - 1].max(if band.low > 0.0 { 10.0 * band.low } else { 0.0 }),
+                );
+                let frequencies: Vec<f64> =
+                    (0..=400).map(|i| lo * (hi / lo).powf(i as f64 / 400.0)).collect();
+                let sigma = frequencies.iter().map(|&w| hinf::sigma_max(&cl.sys, w)).collect();
+                let active = kept_frequencies(&cl, band, o.peaks_per_band)?
+                    .into_iter()
+                    .filter(|w| w.is_finite())
+                    .map(|w| (w, hinf::sigma_max(&cl.sys, w)))
+                    .collect();
+                LtiCurve::Sigma {
+                    frequencies,
+                    sigma,
+                    band,
+                    bound: k.bound,
+                    active,
+                }
+            }
+            _ => LtiCurve::None,
+        })
+    }
+}
+
+/// The violation of `k` for a measured value.
+fn violation(k: &LtiConstraint, measure: f64) -> f64 {
+    match k.kind {
+        LtiKind::Abscissa => measure - k.bound,
+        _ => measure / k.bound - 1.0,
+    }
+}
+
+/// The peak frequency and the largest `count` local peaks of the grid, at least 1% apart.
+fn kept_frequencies(cl: &ClosedLoop, band: Band, count: usize) -> Result<Vec<f64>, String> {
+    let peak = hinf::peak(&cl.sys, band)?;
+    let mut kept = vec![peak.frequency];
+    for &(w, _) in peak.local.iter().take(count) {
+        if kept.iter().all(|&k| (w - k).abs() > 0.01 * k.min(w)) {
+            kept.push(w);
+        }
+    }
+    Ok(kept)
+}

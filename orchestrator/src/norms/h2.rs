@@ -1,0 +1,122 @@
+//! The H2 norm of a stable, strictly proper system (seed 002, eqs. (9)-(10)) and its
+//! gradient through the adjoint Lyapunov equation.
+//!
+//! With the controllability Gramian `P` (`A P + P A^T + B B^T = 0`) and the observability
+//! Gramian `Q` (`A^T Q + Q A + C^T C = 0`), `J = ||G||_2^2 = tr(C P C^T)` and
+//! `dJ = <2 Q P, dA> + <2 Q B, dB> + <2 C P, dC>`. `J` is also the steady-state output
+//! variance `E[y^T y]` under unit-intensity white noise at the inputs (seed 001).
+
+use super::{MatrixGradient, abscissa, lyapunov};
+use crate::statespace::StateSpace;
+
+/// `J = ||G||_2^2` with its gradient.
+pub fn squared_norm(sys: &StateSpace) -> Result<(f64, MatrixGradient), String> {
+    if sys.d.iter().any(|&v| v != 0.0) {
+        return Err("the H2 norm of a transfer with direct feedthrough (D != 0) is infinite".into());
+    }
+    let alpha = abscissa::spectral_abscissa(&sys.a)?;
+    if alpha >= 0.0 {
+        return Err(format!(
+            "the H2 norm of an unstable system is infinite (spectral abscissa {alpha:.4e})"
+        ));
+    }
+    let p = lyapunov::solve(&sys.a, &(&sys.b * sys.b.transpose()))?;
+    let at = sys.a.transpose();
+    let q = lyapunov::solve(&at, &(sys.c.transpose() * &sys.c))?;
+    let j = (&sys.c * &p * sys.c.transpose()).trace().max(0.0);
+    let grad = MatrixGradient {
+        a: &q * &p * 2.0,
+        b: &q * &sys.b * 2.0,
+        c: &sys.c * &p * 2.0,
+        d: nalgebra::DMatrix::zeros(sys.outputs(), sys.inputs()),
+    };
+    Ok((j, grad))
+}
+
+/// `||G||_2` with its gradient.
+pub fn norm(sys: &StateSpace) -> Result<(f64, MatrixGradient), String> {
+    let (j, g) = squared_norm(sys)?;
+    let n = j.sqrt();
+    Ok((n, if n > 0.0 { g.scaled(0.5 / n) } else { g }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lti::discretize;
+    use crate::norms::testing::{Rng, stable};
+
+    /// `int_0^inf ||C e^{At} B||_F^2 dt` by the composite Simpson rule on the exact
+    /// samples of the impulse response, far enough out that it has decayed.
+    fn impulse_energy(sys: &StateSpace) -> f64 {
+        let alpha = abscissa::spectral_abscissa(&sys.a).unwrap();
+        let horizon = 40.0 / alpha.abs();
+        let steps = 40000;
+        let h = horizon / steps as f64;
+        let (ad, _) = discretize(&sys.a, &sys.b, h);
+        let mut x = sys.b.clone();
+        let mut total = 0.0;
+        for k in 0..=steps {
+            let e = (&sys.c * &x).norm_squared();
+            let w = if k == 0 || k == steps {
+                1.0
+            } else if k % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
+            total += w * e;
+            x = &ad * x;
+        }
+        total * h / 3.0
+    }
+
+    #[test]
+    fn norm_matches_the_impulse_response_energy() {
+        let mut rng = Rng(21);
+        for n in [2, 3, 5, 8, 12, 17, 24, 30] {
+            let sys = stable(&mut rng, n, 2, 2, false);
+            let (j, _) = squared_norm(&sys).unwrap();
+            let e = impulse_energy(&sys);
+            assert!((j - e).abs() < 1e-6 * e, "n = {n}: Lyapunov {j} vs impulse {e}");
+        }
+    }
+
+    #[test]
+    fn gradient_matches_finite_differences() {
+        let mut rng = Rng(17);
+        for n in [2, 4, 9, 16, 30] {
+            let sys = stable(&mut rng, n, 3, 2, false);
+            let (v, grad) = norm(&sys).unwrap();
+            let dir = (rng.matrix(n, n), rng.matrix(n, 3), rng.matrix(2, n));
+            let at = |h: f64| {
+                let moved = StateSpace::new(
+                    &sys.a + &dir.0 * h,
+                    &sys.b + &dir.1 * h,
+                    &sys.c + &dir.2 * h,
+                    sys.d.clone(),
+                )
+                .unwrap();
+                norm(&moved).unwrap().0
+            };
+            let h = 1e-6;
+            let fd = (at(h) - at(-h)) / (2.0 * h);
+            let an = grad.a.dot(&dir.0) + grad.b.dot(&dir.1) + grad.c.dot(&dir.2);
+            assert!(
+                (fd - an).abs() < 1e-6 * (1.0 + an.abs()),
+                "n = {n}: {an} vs {fd} (norm {v})"
+            );
+        }
+    }
+
+    #[test]
+    fn feedthrough_and_instability_are_errors() {
+        let g = StateSpace::from_tf(&[1.0, 0.0], &[1.0, 1.0]).unwrap();
+        assert!(squared_norm(&g).unwrap_err().contains("feedthrough"));
+        let u = StateSpace::from_tf(&[1.0], &[1.0, -1.0]).unwrap();
+        assert!(squared_norm(&u).unwrap_err().contains("unstable"));
+        // 1 / (s + a): ||G||_2^2 = 1 / (2 a).
+        let g = StateSpace::from_tf(&[1.0], &[1.0, 4.0]).unwrap();
+        assert!((squared_norm(&g).unwrap().0 - 0.125).abs() < 1e-15);
+    }
+}
