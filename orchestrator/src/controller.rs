@@ -8,6 +8,7 @@
 //! xK_k+1 = xK_k + (t_k+1 - t_k) (A_K xK_k + B_K v_k),  xK_0 = 0   (forward Euler)
 //! ```
 //!
+//! Static output feedback `u = Kx y` is the case `k = 0`, `D_K = [0 Kx]`.
 //! Static output feedback with integral action (Figure 4 of Simoes, Apkarian and Noll),
 //! `u = Ki * integral(r - z) + Kx * y`, is the special case `k = dim z`, `A_K = 0`,
 //! `B_K = [I 0]`, `C_K = Ki`, `D_K = [0 Kx]`: the controller reads `y_k`, `z_k`, applies
@@ -27,7 +28,8 @@ use toml::Spanned;
 pub struct ControllerFile {
     /// FMU inputs driven by the controller (u).
     pub controls: Vec<String>,
-    /// FMU outputs that track the references (z).
+    /// FMU outputs that track the references (z); none for a static controller.
+    #[serde(default)]
     pub regulated: Vec<String>,
     /// FMU outputs fed back (y).
     pub measured: Vec<String>,
@@ -57,7 +59,11 @@ pub struct ControllerFile {
 /// Which form the controller was given in (it decides the names of the design variables).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Form {
+    /// `ki` and `kx`: `u = Ki integral(r - z) + Kx y`.
     Integral,
+    /// `kx` alone: static output feedback `u = Kx y`.
+    Static,
+    /// `ak`, `bk`, `ck`, `dk`.
     StateSpace,
 }
 
@@ -106,6 +112,18 @@ impl Controller {
                 dk.view_mut((0, nz), (nu, ny)).copy_from(&kx);
                 (Form::Integral, DMatrix::zeros(nz, nz), bk, ki, dk)
             }
+            (None, Some(kx), None, None, None, None) => {
+                let kx = matrix(kx, nu, ny, "kx")?;
+                let mut dk = DMatrix::zeros(nu, nv);
+                dk.view_mut((0, nz), (nu, ny)).copy_from(&kx);
+                (
+                    Form::Static,
+                    DMatrix::zeros(0, 0),
+                    DMatrix::zeros(0, nv),
+                    DMatrix::zeros(nu, 0),
+                    dk,
+                )
+            }
             (None, None, Some(ak), Some(bk), Some(ck), Some(dk)) => {
                 let k = ak.len();
                 (
@@ -118,7 +136,7 @@ impl Controller {
             }
             _ => {
                 return Err(
-                    "give either ki and kx (integral form) or ak, bk, ck and dk (state-space form)".into(),
+                    "give ki and kx (integral form), kx alone (static output feedback) or ak, bk, ck and dk (state-space form)".into(),
                 );
             }
         };
@@ -228,6 +246,21 @@ mod tests {
     }
 
     #[test]
+    fn kx_alone_is_static_output_feedback() {
+        let f = ControllerFile {
+            controls: names(&["u1", "u2"]),
+            measured: names(&["y"]),
+            kx: Some(vec![vec![2.0], vec![-3.0]]),
+            ..ControllerFile::default()
+        };
+        let c = Controller::new(&f).unwrap();
+        assert_eq!((c.form, c.order()), (Form::Static, 0));
+        let mut u = DVector::zeros(2);
+        c.output(&DVector::zeros(0), &DVector::from_element(1, 0.5), &mut u);
+        assert_eq!(u.as_slice(), [1.0, -1.5]);
+    }
+
+    #[test]
     fn load_reads_references() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("c.toml");
@@ -259,7 +292,7 @@ mod tests {
             ak: Some(vec![vec![0.0]]),
             ..integral_file()
         };
-        assert!(Controller::new(&mixed).unwrap_err().contains("either"));
+        assert!(Controller::new(&mixed).unwrap_err().contains("give ki and kx"));
         let c = Controller::new(&integral_file()).unwrap();
         assert!(
             c.regulated_index("nope")

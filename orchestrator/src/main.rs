@@ -163,6 +163,12 @@ impl ExperimentArgs {
 }
 
 fn main() -> ExitCode {
+    // Output piped into `head` and the like ends the process quietly, as other command-line
+    // tools do, instead of a panic on the broken pipe.
+    // SAFETY: restoring the default action of a signal before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = Cli::parse();
     match dispatch(cli.command) {
         Ok(()) => ExitCode::SUCCESS,

@@ -15,6 +15,16 @@ macro_rules! export_fmu {
             use $crate::phase::{Call, Phase};
             type M = $model;
 
+            /// Not an FMI function: the model description the archive must carry, so that
+            /// the packager reads it from the built library itself.
+            #[unsafe(no_mangle)]
+            pub extern "C" fn fmusynModelDescription() -> *const c_char {
+                static XML: std::sync::OnceLock<std::ffi::CString> = std::sync::OnceLock::new();
+                XML.get_or_init(|| {
+                    std::ffi::CString::new(api::description::<M>()).expect("the XML has no NUL byte")
+                })
+                .as_ptr()
+            }
             #[unsafe(no_mangle)]
             pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
                 api::types_platform()

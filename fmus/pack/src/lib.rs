@@ -34,19 +34,41 @@ pub fn write_fmu(
     std::fs::rename(&tmp, fmu)
 }
 
-/// One plant of the workspace: its cargo package and its model description.
+/// One plant of the workspace.
 pub struct Plant {
     /// Cargo package of the cdylib crate.
     pub package: &'static str,
     /// `modelIdentifier` (and FMU file name).
     pub identifier: &'static str,
-    /// Generates the model description.
-    pub description: fn() -> String,
 }
 
 /// Every plant FMU of the workspace.
-pub const PLANTS: &[Plant] = &[Plant {
-    package: "launcher-fmu",
-    identifier: "Launcher",
-    description: fmusyn_export::api::description::<launcher_fmu::Launcher>,
-}];
+pub const PLANTS: &[Plant] = &[
+    Plant {
+        package: "launcher-fmu",
+        identifier: "Launcher",
+    },
+    Plant {
+        package: "truss-fmu",
+        identifier: "Truss",
+    },
+];
+
+/// The model description a built plant library generates (its `fmusynModelDescription`
+/// symbol, exported by `export_fmu!` beside the fmi2 functions). The packager reads it from
+/// the library instead of linking the plant crates, whose fmi2 symbols would collide.
+pub fn model_description(library: &Path) -> Result<String, String> {
+    let err = |e: &dyn std::fmt::Display| format!("{}: {e}", library.display());
+    // SAFETY: the library is one of this workspace's plant libraries, built just before;
+    // loading it runs no initializer, and the symbol has the signature export_fmu! gives it.
+    unsafe {
+        let lib = libloading::Library::new(library).map_err(|e| err(&e))?;
+        let f: libloading::Symbol<unsafe extern "C" fn() -> *const std::ffi::c_char> =
+            lib.get(b"fmusynModelDescription").map_err(|e| err(&e))?;
+        let xml = std::ffi::CStr::from_ptr(f())
+            .to_str()
+            .map_err(|e| err(&e))?
+            .to_owned();
+        Ok(xml)
+    }
+}

@@ -1,7 +1,7 @@
 //! `cargo run -p fmu-pack`: builds every plant library in release mode and writes
 //! `target/fmu/<ModelName>.fmu`.
 
-use fmu_pack::{PLANTS, write_fmu};
+use fmu_pack::{PLANTS, model_description, write_fmu};
 use std::path::PathBuf;
 use std::process::{Command, ExitCode};
 
@@ -39,7 +39,14 @@ fn main() -> ExitCode {
             .join("release")
             .join(format!("lib{}.so", plant.package.replace('-', "_")));
         let fmu = target.join("fmu").join(format!("{}.fmu", plant.identifier));
-        if let Err(e) = write_fmu(&fmu, &(plant.description)(), &library, plant.identifier) {
+        let xml = match model_description(&library) {
+            Ok(xml) => xml,
+            Err(e) => {
+                eprintln!("fmu-pack: {e}");
+                return ExitCode::FAILURE;
+            }
+        };
+        if let Err(e) = write_fmu(&fmu, &xml, &library, plant.identifier) {
             eprintln!("fmu-pack: cannot write {}: {e}", fmu.display());
             return ExitCode::FAILURE;
         }

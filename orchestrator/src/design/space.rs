@@ -1,7 +1,7 @@
 //! Design variables: the free entries of the controller matrices, with bounds.
 //!
 //! Integral form: `ki[i,j]` (an entry of `C_K`) and `kx[i,j]` (of the `y` columns of
-//! `D_K`); state-space form: `ak[i,j]`, `bk[i,j]`, `ck[i,j]`, `dk[i,j]`. Names are 1-based.
+//! `D_K`); static form: `kx[i,j]`; state-space form: `ak[i,j]`, `bk[i,j]`, `ck[i,j]`, `dk[i,j]`. Names are 1-based.
 
 use crate::controller::{Controller, Form};
 use nalgebra::DMatrix;
@@ -56,6 +56,7 @@ impl DesignSpace {
                 (Gain::Ck, "ki", 0, c.ck.ncols(), c.ck.nrows()),
                 (Gain::Dk, "kx", nz, c.measured.len(), c.dk.nrows()),
             ],
+            Form::Static => vec![(Gain::Dk, "kx", nz, c.measured.len(), c.dk.nrows())],
             Form::StateSpace => vec![
                 (Gain::Ak, "ak", 0, c.ak.ncols(), c.ak.nrows()),
                 (Gain::Bk, "bk", 0, c.bk.ncols(), c.bk.nrows()),
