@@ -65,3 +65,120 @@ fn open_loop_output_response_reproduces_the_seed() {
         assert!((scaled - at[0]).abs() < 1e-8 * at[0], "{scaled:e} vs {:e}", at[0]);
     }
 }
+
+/// The bundled H = G^T problem, pointed at the FMU the tests built.
+fn gt_problem(dir: &std::path::Path) -> std::path::PathBuf {
+    let text = std::fs::read_to_string(fmusyn_tests::workspace().join("models/truss/problems/gt.toml"))
+        .unwrap()
+        .replace("../../../target/fmu/Truss.fmu", fmu("Truss").to_str().unwrap());
+    let path = dir.join("gt.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn gradients_with_respect_to_the_areas() {
+    let dir = tempfile::tempdir().unwrap();
+    let problem = Problem::load(&gt_problem(dir.path())).unwrap();
+    let fmu = Fmu::open(&problem.fmu).unwrap();
+    let ev = Evaluator::new(&problem, &fmu).unwrap();
+    let kappa = problem.space.get(&problem.controller);
+    let (point, pieces) = ev.linearize(&kappa).unwrap();
+    let names = problem.space.names();
+    // The weight objective (the last piece): d weight / d A_i = 0.1 lbf/in^3 * L_i, over
+    // the objective scale of 1000 lbf; the gains do not change it.
+    let objective = pieces.last().unwrap();
+    let lengths = truss_lengths();
+    for (j, name) in names.iter().enumerate() {
+        let expect = match name.strip_prefix('A') {
+            Some(i) => 0.1 * lengths[i.parse::<usize>().unwrap() - 1] / 1000.0,
+            None => 0.0,
+        };
+        assert!(
+            (objective.grad[j] - expect).abs() < 1e-9,
+            "{name}: {} vs {expect}",
+            objective.grad[j]
+        );
+    }
+    // The variance constraints' area derivatives against central differences of their
+    // values with a step 170 times larger. (Not the abscissa: at the uniform truss its
+    // leading modes are a near-double pair, 31.394 and 31.395 rad/s open loop, where it is
+    // not smooth.)
+    let lti = ev.lti_pieces(&kappa).unwrap();
+    for (i, value) in point.lti.iter().enumerate().filter(|(_, v)| v.kind == "variance") {
+        for (j, name) in names.iter().enumerate().filter(|(_, n)| n.starts_with('A')) {
+            let h = 1e-3 * kappa[j];
+            let at = |s: f64| {
+                let mut k = kappa.clone();
+                k[j] += s * h;
+                ev.evaluate(&k).unwrap().lti[i].violation
+            };
+            let fd = (at(1.0) - at(-1.0)) / (2.0 * h);
+            let an = lti[i][0].grad[j];
+            assert!(
+                (fd - an).abs() < 1e-4 * an.abs().max(1e-6),
+                "{} / {name}: {an} vs {fd}",
+                value.name
+            );
+        }
+    }
+}
+
+fn truss_lengths() -> Vec<f64> {
+    // Lengths from the embedded geometry, read back through the FMU's weight output at
+    // unit area in one member at a time would be circular; the data's coordinates give them.
+    let text =
+        std::fs::read_to_string(fmusyn_tests::workspace().join("models/truss/data/draper_i_truss.json"))
+            .unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    (1..=12)
+        .map(|e| {
+            let ends = &v["elements"][e.to_string()];
+            let node = |k: usize| {
+                let id = ends[k].as_u64().unwrap().to_string();
+                let p: Vec<f64> = v["nodes"][&id]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|c| c.as_f64().unwrap())
+                    .collect();
+                p
+            };
+            let (a, b) = (node(0), node(1));
+            a.iter().zip(&b).map(|(x, y)| (x - y).powi(2)).sum::<f64>().sqrt()
+        })
+        .collect()
+}
+
+#[test]
+fn a_short_structural_design_run_lowers_the_weight_and_meets_every_constraint() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = gt_problem(dir.path());
+    fmusyn_tests::fmusyn_ok(
+        dir.path(),
+        &[
+            "design",
+            p.to_str().unwrap(),
+            "--out",
+            "out",
+            "--max-iterations",
+            "60",
+            "--quiet",
+        ],
+    );
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("out/result.json")).unwrap()).unwrap();
+    assert_eq!(r["feasible"], true);
+    assert_eq!(r["max_violation"], 0.0);
+    let weight = r["f"].as_f64().unwrap() * 1000.0;
+    assert!(weight < 0.7 * 11084.0, "weight {weight} lbf after 60 iterations");
+    for c in r["constraints"].as_array().unwrap() {
+        assert!(c["value"].as_f64().unwrap() <= 0.0, "{c}");
+    }
+    // The designed areas respect their lower bound.
+    for (name, v) in r["design"].as_object().unwrap() {
+        if name.starts_with('A') {
+            assert!(v.as_f64().unwrap() >= 0.1, "{name} = {v}");
+        }
+    }
+}

@@ -14,15 +14,14 @@
 
 use super::envelope::{Violation, signal_at, signal_values};
 use super::lti_evaluate::{LtiCheck, LtiCurve, LtiValue};
+use super::models::Models;
 use super::problem::{Objective, ObjectiveKind, Problem, SignalRef};
 use crate::controller::Controller;
 use crate::fmu::{Fmu, Instance, Kind};
-use crate::linearize::linearize;
 use crate::lti::LtiModel;
-use crate::simulate::{Drive, Setup, initialize, run};
+use crate::simulate::{Drive, initialize, run};
 use crate::trajectory::Trajectory;
 use rayon::prelude::*;
-use std::collections::BTreeMap;
 use std::sync::Arc;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -63,11 +62,14 @@ pub struct Piece {
     pub hard: bool,
 }
 
-/// The value of a smooth objective on a response.
+/// The value of a response objective on its scenario's response.
 pub fn objective_value(obj: &Objective, traj: &Trajectory) -> Result<f64, String> {
-    let (t, z) = signal_values(traj, &obj.signal)?;
+    let Objective::Response { signal, kind, .. } = obj else {
+        return Err("not a response objective".into());
+    };
+    let (t, z) = signal_values(traj, signal)?;
     let n = z.len();
-    Ok(match obj.kind {
+    Ok(match kind {
         ObjectiveKind::Final => z[n - 1],
         ObjectiveKind::IntegralSquare => (0..n.saturating_sub(1))
             .map(|k| 0.5 * (t[k + 1] - t[k]) * (z[k] * z[k] + z[k + 1] * z[k + 1]))
@@ -131,13 +133,13 @@ impl Sensitivities {
 pub struct Evaluator<'a> {
     problem: &'a Problem,
     fmu: &'a Fmu,
-    /// Per scenario, the linear model it runs on (shared between scenarios of a variant),
-    /// or `None` for the FMU itself.
-    linear: Vec<Option<Arc<LtiModel>>>,
-    /// Linearizations by plant variant, made once.
-    models: BTreeMap<String, Arc<LtiModel>>,
+    /// Per scenario: runs on its variant's linearization instead of the FMU.
+    linear: Vec<bool>,
+    models: Models<'a>,
     /// One per frequency-domain or stability constraint and variant.
     lti: Vec<LtiCheck>,
+    /// The output objective's index among the linearization's outputs.
+    objective_output: Option<usize>,
     pool: Mutex<Vec<Instance>>,
     simulations: AtomicUsize,
 }
@@ -148,20 +150,15 @@ impl<'a> Evaluator<'a> {
         let md = fmu.description();
         let has = |name: &str, causality: &str| md.variable(name).is_some_and(|v| v.causality == causality);
         let c = &problem.controller;
+        let file = fmu.path().display();
         for u in &c.controls {
             if !has(u, "input") {
-                return Err(format!(
-                    "controller: control '{u}' is not an input of {}",
-                    fmu.path().display()
-                ));
+                return Err(format!("controller: control '{u}' is not an input of {file}"));
             }
         }
         for y in c.regulated.iter().chain(&c.measured) {
             if !has(y, "output") {
-                return Err(format!(
-                    "controller: '{y}' is not an output of {}",
-                    fmu.path().display()
-                ));
+                return Err(format!("controller: '{y}' is not an output of {file}"));
             }
         }
         for s in &problem.scenarios {
@@ -169,34 +166,39 @@ impl<'a> Evaluator<'a> {
                 let col = &e.signal.column;
                 if !(has(col, "output") || c.controls.contains(col)) {
                     return Err(format!(
-                        "scenario '{}': envelope signal '{col}' is neither an output of {} nor a control",
-                        s.name,
-                        fmu.path().display()
+                        "scenario '{}': envelope signal '{col}' is neither an output of {file} nor a control",
+                        s.name
                     ));
                 }
+            }
+        }
+        for (name, _) in problem.space.parameters(&problem.space.get(c)) {
+            if !has(name, "parameter") {
+                return Err(format!("plant.design: '{name}' is not a parameter of {file}"));
             }
         }
         let mut ev = Evaluator {
             problem,
             fmu,
-            linear: Vec::new(),
-            models: BTreeMap::new(),
+            linear: problem.scenarios.iter().map(|s| s.linearized).collect(),
+            models: Models::new(fmu, &problem.variants),
             lti: Vec::new(),
+            objective_output: None,
             pool: Mutex::new(Vec::new()),
             simulations: AtomicUsize::new(0),
         };
-        ev.linear = ev.linear_models(|s| s.linearized)?;
+        let kappa0 = problem.space.get(c);
         for (i, k) in problem.lti.iter().enumerate() {
             for v in &k.variants {
-                let model = ev.model(v)?;
-                ev.lti.push(LtiCheck::new(
-                    k,
-                    i,
-                    v,
-                    model.linearization(),
-                    &problem.controller,
-                )?);
+                let model = ev.model(v, &kappa0)?;
+                ev.lti.push(LtiCheck::new(k, i, v, model.linearization(), c)?);
             }
+        }
+        if let Some(Objective::Output { name, variant }) = &problem.objective {
+            let model = ev.model(variant, &kappa0)?;
+            let index = model.linearization().outputs.iter().position(|o| o == name);
+            ev.objective_output =
+                Some(index.ok_or_else(|| format!("objective: '{name}' is not an output of {file}"))?);
         }
         Ok(ev)
     }
@@ -204,49 +206,18 @@ impl<'a> Evaluator<'a> {
     /// Every scenario on the FMU's linearization (the linear design stage).
     pub fn linear(problem: &'a Problem, fmu: &'a Fmu) -> Result<Self, String> {
         let mut ev = Self::new(problem, fmu)?;
-        ev.linear = ev.linear_models(|_| true)?;
+        ev.linear = vec![true; problem.scenarios.len()];
         Ok(ev)
     }
 
-    /// The linear model of the FMU at the initial operating point of `variant` (through
-    /// Model Exchange), made on first use; discretized once per step size.
-    fn model(&mut self, variant: &str) -> Result<Arc<LtiModel>, String> {
-        if let Some(m) = self.models.get(variant) {
-            return Ok(m.clone());
-        }
-        let setup = Setup {
-            start_time: 0.0,
-            stop_time: 1.0,
-            step: 1.0,
-            start_values: self.problem.variants[variant].clone(),
-        };
-        let lin = linearize(self.fmu, &setup).map_err(|e| format!("linearizing variant '{variant}': {e}"))?;
-        let m = Arc::new(LtiModel::new(
-            lin,
-            self.fmu.description(),
-            &self.fmu.path().display().to_string(),
-        )?);
-        self.models.insert(variant.to_owned(), m.clone());
-        Ok(m)
+    /// The designed FMU parameters of `kappa`.
+    fn parameters<'k>(&'k self, kappa: &'k [f64]) -> Vec<(&'k str, f64)> {
+        self.problem.space.parameters(kappa).collect()
     }
 
-    /// Per scenario, its variant's linear model if `pick` chooses the scenario.
-    fn linear_models(
-        &mut self,
-        pick: impl Fn(&super::problem::Scenario) -> bool,
-    ) -> Result<Vec<Option<Arc<LtiModel>>>, String> {
-        let problem = self.problem;
-        problem
-            .scenarios
-            .iter()
-            .map(|s| {
-                if pick(s) {
-                    self.model(&s.variant).map(Some)
-                } else {
-                    Ok(None)
-                }
-            })
-            .collect()
+    /// The linear model of `variant` at the parameters of `kappa`.
+    fn model(&self, variant: &str, kappa: &[f64]) -> Result<Arc<LtiModel>, String> {
+        self.models.get(variant, &self.parameters(kappa))
     }
 
     /// Simulations run so far.
@@ -269,11 +240,17 @@ impl<'a> Evaluator<'a> {
             inputs: scenario.inputs.clone(),
             controller: Some((&controller, scenario.references.clone())),
         };
-        if let Some(model) = &self.linear[s] {
+        let parameters = self.parameters(kappa);
+        if self.linear[s] {
+            let model = self.models.get(&scenario.variant, &parameters)?;
             let mut plant = model.plant();
             self.simulations.fetch_add(1, Ordering::Relaxed);
             return run(&mut plant, md, &scenario.setup, &drive)
                 .map_err(|f| format!("scenario '{}' (linear): {}", scenario.name, f.error));
+        }
+        let mut setup = scenario.setup.clone();
+        if !parameters.is_empty() {
+            setup.start_values = self.models.start_values(&scenario.variant, &parameters);
         }
         let taken = self.pool.lock().unwrap_or_else(|e| e.into_inner()).pop();
         let (mut inst, fresh) = match taken {
@@ -285,12 +262,28 @@ impl<'a> Evaluator<'a> {
                 true,
             ),
         };
-        let result = initialize(&mut inst, md, &scenario.setup, fresh)
+        let result = initialize(&mut inst, md, &setup, fresh)
             .map_err(|e| e.to_string())
-            .and_then(|()| run(&mut inst, md, &scenario.setup, &drive).map_err(|f| f.error.to_string()));
+            .and_then(|()| run(&mut inst, md, &setup, &drive).map_err(|f| f.error.to_string()));
         self.simulations.fetch_add(1, Ordering::Relaxed);
         self.pool.lock().unwrap_or_else(|e| e.into_inner()).push(inst);
         result.map_err(|e| format!("scenario '{}': {e}", scenario.name))
+    }
+
+    /// The smooth objective at `kappa` (from the responses, or the output objective),
+    /// divided by the problem's objective scale.
+    fn objective(&self, kappa: &[f64], responses: &[Trajectory]) -> Result<Option<f64>, String> {
+        let scale = self.problem.objective_scale;
+        Ok(match &self.problem.objective {
+            None => None,
+            Some(obj @ Objective::Response { scenario, .. }) => {
+                Some(objective_value(obj, &responses[*scenario])? / scale)
+            }
+            Some(Objective::Output { variant, .. }) => {
+                let index = self.objective_output.expect("resolved in new");
+                Some(self.model(variant, kappa)?.linearization().y0[index] / scale)
+            }
+        })
     }
 
     fn point(&self, kappa: &[f64], responses: Vec<Trajectory>) -> Result<Point, String> {
@@ -320,8 +313,8 @@ impl<'a> Evaluator<'a> {
                 f = f.max(v.violation);
             }
         }
-        if let Some(obj) = &self.problem.objective {
-            f = objective_value(obj, &responses[obj.scenario])?;
+        if let Some(value) = self.objective(kappa, &responses)? {
+            f = value;
         }
         if f.is_nan() || g.is_some_and(f64::is_nan) {
             return Err("a constrained signal, a frequency-domain measure or the objective is NaN".into());
@@ -347,27 +340,69 @@ impl<'a> Evaluator<'a> {
         let c = self.controller(kappa);
         self.lti
             .par_iter()
-            .map(|chk| chk.value(&self.problem.lti[chk.constraint], &c, self.lti_hard(chk)))
+            .map(|chk| {
+                let model = self.model(&chk.variant, kappa)?;
+                chk.value(
+                    &self.problem.lti[chk.constraint],
+                    &c,
+                    model.linearization(),
+                    self.lti_hard(chk),
+                )
+            })
+            .collect()
+    }
+
+    /// Central-difference steps and directions for the designed FMU parameters:
+    /// `(index in kappa, kappa + h e_j, kappa - h e_j, 2 h)`, with `h = eps^(1/3) max(1, |p|)`
+    /// (each perturbed design is linearized again).
+    fn parameter_steps(&self, kappa: &[f64]) -> Vec<(usize, Vec<f64>, Vec<f64>, f64)> {
+        self.problem
+            .space
+            .vars
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| v.is_parameter())
+            .map(|(j, _)| {
+                let h = f64::EPSILON.cbrt() * kappa[j].abs().max(1.0);
+                let (mut plus, mut minus) = (kappa.to_vec(), kappa.to_vec());
+                plus[j] += h;
+                minus[j] -= h;
+                (j, plus, minus, 2.0 * h)
+            })
             .collect()
     }
 
     /// The tangent pieces of every frequency-domain or stability constraint at `kappa`, in
-    /// the order of [`Point::lti`], with analytic gradients.
+    /// the order of [`Point::lti`]: analytic gradients for the gains, and for designed FMU
+    /// parameters the central difference of the constraint's value (given to every piece
+    /// of the constraint).
     pub fn lti_pieces(&self, kappa: &[f64]) -> Result<Vec<Vec<Piece>>, String> {
         let c = self.controller(kappa);
-        self.lti
+        let mut pieces = self
+            .lti
             .par_iter()
             .map(|chk| {
                 let k = &self.problem.lti[chk.constraint];
+                let model = self.model(&chk.variant, kappa)?;
                 chk.pieces(
                     k,
                     &c,
+                    model.linearization(),
                     &self.problem.space,
                     &self.problem.options,
                     self.lti_hard(chk),
                 )
             })
-            .collect()
+            .collect::<Result<Vec<_>, String>>()?;
+        for (j, plus, minus, width) in self.parameter_steps(kappa) {
+            let (p, m) = (self.lti_values(&plus)?, self.lti_values(&minus)?);
+            for ((list, p), m) in pieces.iter_mut().zip(&p).zip(&m) {
+                for piece in list {
+                    piece.grad[j] = (p.violation - m.violation) / width;
+                }
+            }
+        }
+        Ok(pieces)
     }
 
     /// What the report plots for every frequency-domain or stability constraint at `kappa`,
@@ -378,10 +413,11 @@ impl<'a> Evaluator<'a> {
             .iter()
             .map(|chk| {
                 let k = &self.problem.lti[chk.constraint];
+                let model = self.model(&chk.variant, kappa)?;
                 Ok((
                     k.name.clone(),
                     chk.variant.clone(),
-                    chk.curve(k, &c, &self.problem.options)?,
+                    chk.curve(k, &c, model.linearization(), &self.problem.options)?,
                 ))
             })
             .collect()
@@ -442,7 +478,8 @@ impl<'a> Evaluator<'a> {
     }
 
     /// The point at `kappa` with the tangent pieces of every envelope: for each selected
-    /// sample (see [`Violation::samples`]), its violation and gradient.
+    /// sample (see [`Violation::samples`]), its violation and gradient; then those of the
+    /// frequency-domain and stability constraints and of the objective.
     pub fn linearize(&self, kappa: &[f64]) -> Result<(Point, Vec<Piece>), String> {
         let sens = self.sensitivities(kappa)?;
         let point = self.point(kappa, sens.nominal.clone())?;
@@ -464,10 +501,27 @@ impl<'a> Evaluator<'a> {
             }
         }
         pieces.extend(self.lti_pieces(kappa)?.into_iter().flatten());
-        if let Some(obj) = &self.problem.objective {
-            let grad = (0..kappa.len())
-                .map(|j| sens.derivative_of(obj.scenario, j, |t| objective_value(obj, t)))
-                .collect::<Result<Vec<_>, String>>()?;
+        let grad = match &self.problem.objective {
+            None => None,
+            Some(obj @ Objective::Response { scenario, .. }) => Some(
+                (0..kappa.len())
+                    .map(|j| {
+                        let d = sens.derivative_of(*scenario, j, |t| objective_value(obj, t))?;
+                        Ok(d / self.problem.objective_scale)
+                    })
+                    .collect::<Result<Vec<_>, String>>()?,
+            ),
+            Some(Objective::Output { .. }) => {
+                // Gains do not move an operating-point output; parameters do.
+                let mut grad = vec![0.0; kappa.len()];
+                for (j, plus, minus, width) in self.parameter_steps(kappa) {
+                    let at = |k: &[f64]| self.objective(k, &[]).map(|v| v.expect("an objective"));
+                    grad[j] = (at(&plus)? - at(&minus)?) / width;
+                }
+                Some(grad)
+            }
+        };
+        if let Some(grad) = grad {
             pieces.push(Piece {
                 value: point.f,
                 grad,

@@ -302,16 +302,14 @@ impl ClosedLoop {
         self.l.transpose() * inner * self.r.transpose()
     }
 
-    /// The gradient with respect to the design variables.
+    /// The gradient with respect to the design variables (zero for FMU parameters, which
+    /// act through the linearization instead).
     pub fn design_gradient(&self, space: &DesignSpace, order: usize, g: &MatrixGradient) -> Vec<f64> {
         let gk = self.gain_gradient(g);
         space
             .vars
             .iter()
-            .map(|v| {
-                let (i, j) = v.stacked_index(order);
-                gk[(i, j)]
-            })
+            .map(|v| v.stacked_index(order).map_or(0.0, |(i, j)| gk[(i, j)]))
             .collect()
     }
 }

@@ -51,11 +51,13 @@ pub enum LtiCurve {
     None,
 }
 
-/// One constraint on one plant variant: its generalized plant, ready to close.
+/// One constraint on one plant variant, its names resolved; the generalized plant is
+/// built on each variant linearization (which changes with designed FMU parameters).
 pub struct LtiCheck {
     pub constraint: usize,
     pub variant: String,
-    plant: Generalized,
+    inputs: Vec<Input>,
+    outputs: Vec<Output>,
 }
 
 impl LtiCheck {
@@ -98,22 +100,34 @@ impl LtiCheck {
             })
             .collect::<Result<Vec<_>, _>>()
             .map_err(err)?;
-        let plain = Generalized::new(lin, c, &inputs, &outputs).map_err(err)?;
-        let plant = if k.kind == LtiKind::Abscissa {
-            plain
-        } else {
-            plain.weighted(&k.filter, &k.weight).map_err(err)?
-        };
-        Ok(LtiCheck {
+        let check = LtiCheck {
             constraint,
             variant: variant.to_owned(),
-            plant,
-        })
+            inputs,
+            outputs,
+        };
+        check.plant(k, lin, c)?;
+        Ok(check)
     }
 
-    fn close(&self, k: &LtiConstraint, c: &Controller) -> Result<(ClosedLoop, f64), String> {
+    fn plant(&self, k: &LtiConstraint, lin: &Linearization, c: &Controller) -> Result<Generalized, String> {
+        let err = |e: String| format!("{} '{}': {e}", k.kind.label(), k.name);
+        let plain = Generalized::new(lin, c, &self.inputs, &self.outputs).map_err(err)?;
+        if k.kind == LtiKind::Abscissa {
+            Ok(plain)
+        } else {
+            plain.weighted(&k.filter, &k.weight).map_err(err)
+        }
+    }
+
+    fn close(
+        &self,
+        k: &LtiConstraint,
+        c: &Controller,
+        lin: &Linearization,
+    ) -> Result<(ClosedLoop, f64), String> {
         let cl = self
-            .plant
+            .plant(k, lin, c)?
             .close(c)
             .map_err(|e| format!("{} '{}' ({}): {e}", k.kind.label(), k.name, self.variant))?;
         let alpha = abscissa::spectral_abscissa(&cl.sys.a)?;
@@ -121,8 +135,14 @@ impl LtiCheck {
     }
 
     /// The constraint's value at controller `c`.
-    pub fn value(&self, k: &LtiConstraint, c: &Controller, hard: bool) -> Result<LtiValue, String> {
-        let (cl, alpha) = self.close(k, c)?;
+    pub fn value(
+        &self,
+        k: &LtiConstraint,
+        c: &Controller,
+        lin: &Linearization,
+        hard: bool,
+    ) -> Result<LtiValue, String> {
+        let (cl, alpha) = self.close(k, c, lin)?;
         let mut frequency = None;
         let measure = match k.kind {
             LtiKind::Abscissa => {
@@ -156,11 +176,12 @@ impl LtiCheck {
         &self,
         k: &LtiConstraint,
         c: &Controller,
+        lin: &Linearization,
         space: &DesignSpace,
         o: &Options,
         hard: bool,
     ) -> Result<Vec<Piece>, String> {
-        let (cl, alpha) = self.close(k, c)?;
+        let (cl, alpha) = self.close(k, c, lin)?;
         let order = c.order();
         let piece = |value: f64, g: &MatrixGradient| Piece {
             value,
@@ -210,8 +231,14 @@ impl LtiCheck {
     }
 
     /// What the report plots for this check at controller `c`.
-    pub fn curve(&self, k: &LtiConstraint, c: &Controller, o: &Options) -> Result<LtiCurve, String> {
-        let (cl, _) = self.close(k, c)?;
+    pub fn curve(
+        &self,
+        k: &LtiConstraint,
+        c: &Controller,
+        lin: &Linearization,
+        o: &Options,
+    ) -> Result<LtiCurve, String> {
+        let (cl, _) = self.close(k, c, lin)?;
         Ok(match k.kind {
             LtiKind::Abscissa => LtiCurve::Poles {
                 poles: abscissa::eigenvalues(&cl.sys.a)?,

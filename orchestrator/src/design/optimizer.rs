@@ -10,7 +10,8 @@
 //! Trust rule for the quadratic weight `delta`: a step accepted at the full length halves
 //! `delta` (down to 1e-8), so the next tangent step may be longer; a step accepted only
 //! after backtracking to `xi` multiplies it by `1 / xi` (up to 1e8); a line search that
-//! fails multiplies it by 10 and solves the tangent program again (at most 6 times).
+//! fails, or a tangent program the QP solver cannot solve, multiplies it by 10 and solves
+//! the tangent program again (at most 6 times).
 
 use super::evaluate::{Evaluator, Point};
 use super::problem::Options;
@@ -159,8 +160,13 @@ pub fn optimize(
         let mut vanished = false;
         for _retry in 0..6 {
             let t = Instant::now();
-            let tangent = solve(&rows, delta, &lo, &hi)?;
+            let solved = solve(&rows, delta, &lo, &hi);
             timed(&mut qp_s, t);
+            // An unsolved tangent program is treated like a failed line search.
+            let Ok(tangent) = solved else {
+                delta = (delta * 10.0).min(1e8);
+                continue;
+            };
             let theta = tangent.model;
 
             let step = norm(&tangent.h);

@@ -41,20 +41,29 @@ pub struct ProblemFile {
     pub options: Options,
 }
 
-/// `[objective]`: a functional of one signal of one scenario.
+/// `[objective]`: a functional of one signal of one scenario, or an FMU output at a
+/// variant's operating point (e.g. a structural weight).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ObjectiveSpec {
-    pub scenario: String,
-    pub signal: String,
-    pub kind: ObjectiveKind,
+    pub scenario: Option<String>,
+    pub signal: Option<String>,
+    pub kind: Option<ObjectiveKind>,
+    /// An FMU output after initialization, instead of a scenario's signal.
+    pub output: Option<String>,
+    /// With `output`: the plant variant (default `"nominal"`).
+    pub variant: Option<String>,
+    /// The objective is divided by this (default 1). The progress function compares
+    /// objective changes with constraint violations (relative for frequency-domain
+    /// constraints), so an objective in the thousands wants a scale of that order.
+    pub scale: Option<f64>,
 }
 
 /// What is minimized.
 #[derive(Clone, Copy, Debug, Deserialize, serde::Serialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum ObjectiveKind {
-    /// The value at the end of the horizon (e.g. a structural weight output).
+    /// The value at the end of the horizon.
     Final,
     /// The integral of the square over the horizon (trapezoidal rule), e.g. control energy.
     IntegralSquare,
@@ -62,10 +71,15 @@ pub enum ObjectiveKind {
 
 /// A validated objective.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Objective {
-    pub scenario: usize,
-    pub signal: SignalRef,
-    pub kind: ObjectiveKind,
+pub enum Objective {
+    /// A functional of a scenario's response.
+    Response {
+        scenario: usize,
+        signal: SignalRef,
+        kind: ObjectiveKind,
+    },
+    /// An FMU output at the operating point of a variant (read off its linearization).
+    Output { name: String, variant: String },
 }
 
 /// `[plant]`: the FMU (path relative to the problem file), start values, named variants.
@@ -82,6 +96,10 @@ pub struct PlantSpec {
     /// instead of the FMU itself (in every stage).
     #[serde(default)]
     pub linearized: Vec<String>,
+    /// FMU parameters designed (structural design), with `[lower, upper]` bounds; each
+    /// starts from its value in `start_values`.
+    #[serde(default)]
+    pub design: BTreeMap<String, [f64; 2]>,
 }
 
 /// `[[scenario]]`: a plant variant, test signals, a horizon and envelopes.
@@ -248,11 +266,20 @@ pub struct Problem {
     pub space: DesignSpace,
     pub scenarios: Vec<Scenario>,
     pub objective: Option<Objective>,
+    /// The smooth objective is divided by this.
+    pub objective_scale: f64,
     /// Constraints on linearized closed loops.
     pub lti: Vec<LtiConstraint>,
     /// Start values of every plant variant (`"nominal"`: the plant's own).
     pub variants: BTreeMap<String, Vec<StartValue>>,
     pub options: Options,
+}
+
+/// Sorts `A2` before `A10`: the name with its trailing number as a number.
+fn natural_key(name: &str) -> (String, u64) {
+    let digits = name.len() - name.trim_end_matches(|c: char| c.is_ascii_digit()).len();
+    let (stem, number) = name.split_at(name.len() - digits);
+    (stem.to_owned(), number.parse().unwrap_or(0))
 }
 
 /// `line L, column C` (both 1-based) of a byte offset.
@@ -295,6 +322,17 @@ impl Problem {
         space
             .check_start(&controller)
             .map_err(|e| format!("controller: {e}"))?;
+        let mut designed: Vec<(&String, &[f64; 2])> = file.plant.design.iter().collect();
+        designed.sort_by_key(|(name, _)| natural_key(name));
+        for (name, [lo, hi]) in designed {
+            let start =
+                file.plant.start_values.get(name).ok_or_else(|| {
+                    format!("plant.design.{name}: give its start value in plant.start_values")
+                })?;
+            space
+                .add_parameter(name, *start, *lo, *hi)
+                .map_err(|e| format!("plant.design.{name}: {e}"))?;
+        }
         for v in &file.plant.linearized {
             if v != "nominal" && !file.plant.variants.contains_key(v) {
                 return Err(format!("plant.linearized: no plant variant '{v}'"));
@@ -414,26 +452,49 @@ impl Problem {
         }
         let objective = match &file.objective {
             None => None,
-            Some(obj) => {
+            Some(ObjectiveSpec {
+                scenario: None,
+                signal: None,
+                kind: None,
+                output: Some(name),
+                variant,
+                ..
+            }) => Some(Objective::Output {
+                name: name.clone(),
+                variant: variant.clone().unwrap_or_else(|| "nominal".into()),
+            }),
+            Some(ObjectiveSpec {
+                scenario: Some(scenario),
+                signal: Some(signal),
+                kind: Some(kind),
+                output: None,
+                variant: None,
+                ..
+            }) => {
                 let scenario = scenarios
                     .iter()
-                    .position(|s| s.name == obj.scenario)
-                    .ok_or_else(|| format!("objective: no scenario '{}'", obj.scenario))?;
-                let signal = match obj.signal.strip_prefix("rate(").and_then(|r| r.strip_suffix(')')) {
+                    .position(|s| &s.name == scenario)
+                    .ok_or_else(|| format!("objective: no scenario '{scenario}'"))?;
+                let signal = match signal.strip_prefix("rate(").and_then(|r| r.strip_suffix(')')) {
                     Some(inner) => SignalRef {
                         column: inner.to_owned(),
                         rate: true,
                     },
                     None => SignalRef {
-                        column: obj.signal.clone(),
+                        column: signal.clone(),
                         rate: false,
                     },
                 };
-                Some(Objective {
+                Some(Objective::Response {
                     scenario,
                     signal,
-                    kind: obj.kind,
+                    kind: *kind,
                 })
+            }
+            Some(_) => {
+                return Err(
+                    "objective: give scenario, signal and kind (a response), or output (and variant)".into(),
+                );
             }
         };
         let o = &file.options;
@@ -462,6 +523,15 @@ impl Problem {
                 lti.push(LtiConstraint::norm(spec, table, i, &controller)?);
             }
         }
+        let objective_scale = file.objective.as_ref().and_then(|o| o.scale).unwrap_or(1.0);
+        if !(objective_scale > 0.0 && objective_scale.is_finite()) {
+            return Err(format!("objective.scale must be positive, not {objective_scale}"));
+        }
+        if let Some(Objective::Output { variant, .. }) = &objective
+            && !variants.contains_key(variant)
+        {
+            return Err(format!("objective: no plant variant '{variant}'"));
+        }
         if scenarios.is_empty() && lti.is_empty() {
             return Err("nothing to design for: no [[scenario]] and no [[abscissa]], [[hinf]], [[h2]] or [[variance]]".into());
         }
@@ -484,6 +554,7 @@ impl Problem {
             space,
             scenarios,
             objective,
+            objective_scale,
             lti,
             variants,
             options: file.options,

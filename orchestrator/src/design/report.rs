@@ -54,7 +54,8 @@ pub fn constraints(problem: &Problem, point: &Point) -> Vec<ConstraintRow> {
                 scenario: Some(scenario.name.clone()),
                 variant: None,
                 signal: Some(signal),
-                hard: env.hard,
+                // With a smooth objective every constraint is hard.
+                hard: env.hard || point.smooth,
                 value,
                 worst_time: Some(worst_time),
                 measure: None,
@@ -69,7 +70,7 @@ pub fn constraints(problem: &Problem, point: &Point) -> Vec<ConstraintRow> {
             scenario: None,
             variant: Some(v.variant.clone()),
             signal: None,
-            hard: problem.lti.iter().any(|k| k.name == v.name && k.hard),
+            hard: v.hard,
             value: v.violation,
             worst_time: None,
             measure: Some(v.measure),

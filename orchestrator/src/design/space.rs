@@ -1,7 +1,10 @@
-//! Design variables: the free entries of the controller matrices, with bounds.
+//! Design variables: the free entries of the controller matrices and FMU parameters
+//! (structural design), with bounds.
 //!
 //! Integral form: `ki[i,j]` (an entry of `C_K`) and `kx[i,j]` (of the `y` columns of
-//! `D_K`); static form: `kx[i,j]`; state-space form: `ak[i,j]`, `bk[i,j]`, `ck[i,j]`, `dk[i,j]`. Names are 1-based.
+//! `D_K`); static form: `kx[i,j]`; state-space form: `ak[i,j]`, `bk[i,j]`, `ck[i,j]`,
+//! `dk[i,j]`. Names are 1-based. A parameter keeps its FMU name; its value is applied as a
+//! start value before every initialization.
 
 use crate::controller::{Controller, Form};
 use nalgebra::DMatrix;
@@ -15,27 +18,42 @@ pub enum Gain {
     Dk,
 }
 
-/// One design variable: a gain entry (0-based inside, 1-based in its name).
+/// What a design variable sets.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Target {
+    /// A gain entry (0-based).
+    Gain { gain: Gain, row: usize, col: usize },
+    /// An FMU parameter, with its start value.
+    Parameter { start: f64 },
+}
+
+/// One design variable.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DesignVar {
     pub name: String,
-    pub gain: Gain,
-    pub row: usize,
-    pub col: usize,
+    pub target: Target,
     pub lower: f64,
     pub upper: f64,
 }
 
 impl DesignVar {
-    /// Row and column of the entry in the stacked gain `[[A_K, B_K], [C_K, D_K]]` of a
-    /// controller of order `k`.
-    pub fn stacked_index(&self, k: usize) -> (usize, usize) {
-        match self.gain {
-            Gain::Ak => (self.row, self.col),
-            Gain::Bk => (self.row, k + self.col),
-            Gain::Ck => (k + self.row, self.col),
-            Gain::Dk => (k + self.row, k + self.col),
-        }
+    /// Row and column of a gain entry in the stacked gain `[[A_K, B_K], [C_K, D_K]]` of a
+    /// controller of order `k`; `None` for a parameter.
+    pub fn stacked_index(&self, k: usize) -> Option<(usize, usize)> {
+        let Target::Gain { gain, row, col } = self.target else {
+            return None;
+        };
+        Some(match gain {
+            Gain::Ak => (row, col),
+            Gain::Bk => (row, k + col),
+            Gain::Ck => (k + row, col),
+            Gain::Dk => (k + row, k + col),
+        })
+    }
+
+    /// Whether the variable is an FMU parameter.
+    pub fn is_parameter(&self) -> bool {
+        matches!(self.target, Target::Parameter { .. })
     }
 }
 
@@ -70,9 +88,11 @@ impl DesignSpace {
                 for col in 0..ncols {
                     vars.push(DesignVar {
                         name: format!("{prefix}[{},{}]", row + 1, col + 1),
-                        gain,
-                        row,
-                        col: col0 + col,
+                        target: Target::Gain {
+                            gain,
+                            row,
+                            col: col0 + col,
+                        },
                         lower: f64::NEG_INFINITY,
                         upper: f64::INFINITY,
                     });
@@ -88,6 +108,42 @@ impl DesignSpace {
             .iter()
             .position(|v| v.name == key)
             .ok_or_else(|| format!("no design variable '{name}' (names look like \"ki[1,1]\", 1-based)"))
+    }
+
+    /// Adds FMU parameter `name` as a design variable with its start value and bounds.
+    pub fn add_parameter(&mut self, name: &str, start: f64, lower: f64, upper: f64) -> Result<(), String> {
+        if self.vars.iter().any(|v| v.name == name) {
+            return Err(format!("'{name}' is a design variable twice"));
+        }
+        if lower.is_nan() || upper.is_nan() || lower > upper {
+            return Err(format!("lower bound {lower} is above upper bound {upper}"));
+        }
+        if !(start >= lower && start <= upper) {
+            return Err(format!(
+                "start value {start} of {name} is outside its bounds [{lower}, {upper}]"
+            ));
+        }
+        self.vars.push(DesignVar {
+            name: name.to_owned(),
+            target: Target::Parameter { start },
+            lower,
+            upper,
+        });
+        Ok(())
+    }
+
+    /// The FMU parameters of a design vector, as `(name, value)`.
+    pub fn parameters<'s>(&'s self, kappa: &'s [f64]) -> impl Iterator<Item = (&'s str, f64)> + 's {
+        self.vars
+            .iter()
+            .zip(kappa)
+            .filter(|(v, _)| v.is_parameter())
+            .map(|(v, &x)| (v.name.as_str(), x))
+    }
+
+    /// Whether any design variable is an FMU parameter.
+    pub fn has_parameters(&self) -> bool {
+        self.vars.iter().any(DesignVar::is_parameter)
     }
 
     /// Removes a variable: its gain keeps the start value.
@@ -136,18 +192,23 @@ impl DesignSpace {
         self.vars.is_empty()
     }
 
-    /// The design vector of a controller.
+    /// The design vector of a controller (parameters at their start values).
     pub fn get(&self, c: &Controller) -> Vec<f64> {
         self.vars
             .iter()
-            .map(|v| matrix(c, v.gain)[(v.row, v.col)])
+            .map(|v| match v.target {
+                Target::Gain { gain, row, col } => matrix(c, gain)[(row, col)],
+                Target::Parameter { start } => start,
+            })
             .collect()
     }
 
-    /// Writes a design vector into a controller.
+    /// Writes the gains of a design vector into a controller.
     pub fn set(&self, c: &mut Controller, kappa: &[f64]) {
         for (v, &x) in self.vars.iter().zip(kappa) {
-            matrix_mut(c, v.gain)[(v.row, v.col)] = x;
+            if let Target::Gain { gain, row, col } = v.target {
+                matrix_mut(c, gain)[(row, col)] = x;
+            }
         }
     }
 }

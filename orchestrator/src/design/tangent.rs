@@ -123,11 +123,22 @@ pub fn solve(rows: &[Row], delta: f64, lower: &[f64], upper: &[f64]) -> Result<T
     let mut solver =
         DefaultSolver::new(&p, &lin, &a, &b, &cones, settings).map_err(|e| format!("QP setup: {e:?}"))?;
     solver.solve();
+    // A stalled interior point (insufficient progress, iteration cap) still returns its
+    // last iterate; it is only a search direction, which the line search accepts or not.
     match solver.solution.status {
-        SolverStatus::Solved | SolverStatus::AlmostSolved => {}
+        SolverStatus::Solved
+        | SolverStatus::AlmostSolved
+        | SolverStatus::InsufficientProgress
+        | SolverStatus::MaxIterations => {}
         other => return Err(format!("the tangent QP was not solved ({other:?})")),
     }
     let h = solver.solution.x[1..].to_vec();
+    if h.iter().any(|v| !v.is_finite()) {
+        return Err(format!(
+            "the tangent QP was not solved ({:?})",
+            solver.solution.status
+        ));
+    }
     Ok(Tangent {
         model: model_value(rows, &h),
         multipliers: solver.solution.z[..rows.len()].to_vec(),
