@@ -105,6 +105,7 @@ fn run(p: &Problem, fmu: &Fmu, linear: bool, from: &[f64], threads: usize) -> (O
         kappa: from.to_vec(),
         delta: p.options.delta,
         history: vec![],
+        metric: vec![],
     };
     let stop = AtomicBool::new(false);
     let outcome = pool

@@ -94,6 +94,7 @@ pub fn design(a: DesignArgs) -> Result<()> {
                 kappa: kappa0.clone(),
                 delta: problem.options.delta,
                 history: vec![],
+                metric: vec![],
             },
             finished: vec![],
             stages: vec![],
@@ -196,6 +197,7 @@ pub fn design(a: DesignArgs) -> Result<()> {
             kappa: outcome.best.kappa.clone(),
             delta: problem.options.delta,
             history: vec![],
+            metric: vec![],
         };
         let interrupted = outcome.status == Status::Interrupted;
         let curves = curve_pairs(&ev, &outcome.initial.kappa, &outcome.best.kappa).map_err(at)?;
@@ -237,6 +239,13 @@ pub fn design(a: DesignArgs) -> Result<()> {
             simulations,
             started.elapsed().as_secs_f64(),
             a.out.display()
+        );
+    }
+    if let Some(e) = &outcome.error {
+        eprintln!(
+            "fmusyn: warning: the run ended at iteration {} because an evaluation failed: {e}; the design before it is in {}",
+            outcome.iterations,
+            a.out.join("result.json").display()
         );
     }
     if outcome.status == Status::Interrupted {

@@ -353,8 +353,9 @@ impl<'a> Evaluator<'a> {
     }
 
     /// Central-difference steps and directions for the designed FMU parameters:
-    /// `(index in kappa, kappa + h e_j, kappa - h e_j, 2 h)`, with `h = eps^(1/3) max(1, |p|)`
-    /// (each perturbed design is linearized again).
+    /// `(index in kappa, kappa + h e_j, kappa - h e_j, 2 h)`, with `h = eps^(1/3) max(1, |p|)`,
+    /// one-sided where a bound is closer than `h` (each perturbed design is linearized
+    /// again).
     fn parameter_steps(&self, kappa: &[f64]) -> Vec<(usize, Vec<f64>, Vec<f64>, f64)> {
         self.problem
             .space
@@ -362,12 +363,15 @@ impl<'a> Evaluator<'a> {
             .iter()
             .enumerate()
             .filter(|(_, v)| v.is_parameter())
-            .map(|(j, _)| {
+            .map(|(j, v)| {
                 let h = f64::EPSILON.cbrt() * kappa[j].abs().max(1.0);
+                // One-sided at a bound: the FMU may refuse values outside it.
+                let up = (kappa[j] + h).min(v.upper);
+                let down = (kappa[j] - h).max(v.lower);
                 let (mut plus, mut minus) = (kappa.to_vec(), kappa.to_vec());
-                plus[j] += h;
-                minus[j] -= h;
-                (j, plus, minus, 2.0 * h)
+                plus[j] = up;
+                minus[j] = down;
+                (j, plus, minus, up - down)
             })
             .collect()
     }

@@ -23,6 +23,6 @@ pub use evaluate::{Evaluator, Piece, Point, Sensitivities};
 pub use lti_constraint::{LtiConstraint, LtiKind};
 pub use lti_evaluate::{LtiCurve, LtiValue};
 pub use optimizer::{Checkpoint, Outcome, Record, Status, Timing, optimize, progress};
-pub use problem::{Envelope, Objective, ObjectiveKind, Options, Problem, Scenario, SignalRef, Stage};
+pub use problem::{Envelope, Metric, Objective, ObjectiveKind, Options, Problem, Scenario, SignalRef, Stage};
 pub use space::{DesignSpace, DesignVar, Gain, Target};
 pub use tangent::{Row, Tangent, model_rows, model_value, solve};

@@ -13,8 +13,8 @@
 //! fails, or a tangent program the QP solver cannot solve, multiplies it by 10 and solves
 //! the tangent program again (at most 6 times).
 
-use super::evaluate::{Evaluator, Point};
-use super::problem::Options;
+use super::evaluate::{Evaluator, Piece, Point};
+use super::problem::{Metric, Options};
 use super::tangent::{model_rows, solve};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -31,6 +31,9 @@ pub enum Status {
     LineSearchFailed,
     MaxIterations,
     Interrupted,
+    /// The evaluation at an accepted step failed (see `Outcome::error`); the result is the
+    /// design before it.
+    EvaluationFailed,
 }
 
 /// One row of the convergence history.
@@ -60,6 +63,8 @@ pub struct Timing {
 /// The outcome of a run.
 pub struct Outcome {
     pub status: Status,
+    /// Why the run ended early, for [`Status::EvaluationFailed`].
+    pub error: Option<String>,
     pub initial: Point,
     pub best: Point,
     pub history: Vec<Record>,
@@ -88,6 +93,9 @@ pub struct Checkpoint {
     pub kappa: Vec<f64>,
     pub delta: f64,
     pub history: Vec<Record>,
+    /// The BFGS metric `B` (row-major), empty unless `metric = "bfgs"`.
+    #[serde(default)]
+    pub metric: Vec<f64>,
 }
 
 /// Runs Algorithm 1 from `from` (its history empty for a new run). `initial` is the
@@ -135,15 +143,22 @@ pub fn optimize(
     if history.is_empty() {
         history.push(record(0, &point, 0.0, 0.0, delta));
     }
-    let state = |it: usize, p: &Point, delta: f64, history: &[Record]| Checkpoint {
+    let mut metric = if o.metric == Metric::Bfgs && from.metric.len() != q * q {
+        vec![0.0; q * q]
+    } else {
+        from.metric
+    };
+    let state = |it: usize, p: &Point, delta: f64, history: &[Record], metric: &[f64]| Checkpoint {
         iteration: it,
         kappa: p.kappa.clone(),
         delta,
         history: history.to_vec(),
+        metric: metric.to_vec(),
     };
     let last = history.last().expect("history has its first row").clone();
-    observe(&last, &point, &state(it, &point, delta, &history));
+    observe(&last, &point, &state(it, &point, delta, &history, &metric));
     let mut status = Status::MaxIterations;
+    let mut error = None;
     while it < o.max_iterations {
         if point.max_violation() == 0.0 && !point.smooth {
             status = Status::Solved;
@@ -160,7 +175,7 @@ pub fn optimize(
         let mut vanished = false;
         for _retry in 0..6 {
             let t = Instant::now();
-            let solved = solve(&rows, delta, &lo, &hi);
+            let solved = solve(&rows, delta, &metric, &lo, &hi);
             timed(&mut qp_s, t);
             // An unsolved tangent program is treated like a failed line search.
             let Ok(tangent) = solved else {
@@ -189,7 +204,7 @@ pub fn optimize(
                 if let Ok(p) = evaluated
                     && progress(p.f, p.g, &point, o.mu) <= o.gamma * xi * theta
                 {
-                    accepted = Some((trial, xi, step * xi));
+                    accepted = Some((trial, xi, step * xi, tangent.multipliers.clone()));
                     break;
                 }
                 xi *= o.beta;
@@ -199,7 +214,7 @@ pub fn optimize(
             }
             delta = (delta * 10.0).min(1e8);
         }
-        let Some((kappa, xi, step)) = accepted else {
+        let Some((kappa, xi, step, multipliers)) = accepted else {
             status = if vanished {
                 Status::Stationary
             } else {
@@ -214,13 +229,36 @@ pub fn optimize(
         };
         it += 1;
         let t = Instant::now();
-        (point, pieces) = ev.linearize(&kappa)?;
+        let linearized = ev.linearize(&kappa);
         timed(&mut sim_s, t);
+        let (next, next_pieces) = match linearized {
+            Ok(x) => x,
+            Err(e) => {
+                it -= 1;
+                status = Status::EvaluationFailed;
+                error = Some(e);
+                break;
+            }
+        };
+        let old = std::mem::replace(&mut pieces, next_pieces);
+        let before = std::mem::replace(&mut point, next).kappa;
+        if !metric.is_empty() {
+            // The rows are the pieces, after the zero branch of a violation objective.
+            let offset = usize::from(!point.smooth);
+            update_bfgs(
+                &mut metric,
+                &before,
+                &kappa,
+                &old,
+                &pieces,
+                &multipliers[offset..],
+            );
+        }
         let r = record(it, &point, step, xi, delta);
         history.push(r.clone());
-        observe(&r, &point, &state(it, &point, delta, &history));
+        observe(&r, &point, &state(it, &point, delta, &history, &metric));
     }
-    if point.max_violation() == 0.0 && !point.smooth {
+    if point.max_violation() == 0.0 && !point.smooth && status != Status::EvaluationFailed {
         status = Status::Solved;
     }
     let timing = Timing {
@@ -230,12 +268,70 @@ pub fn optimize(
     };
     Ok(Outcome {
         status,
+        error,
         initial,
         best: point,
         history,
         iterations: it,
         timing,
     })
+}
+
+/// The damped BFGS update (Powell) of `b` with the step `kappa -> next` and the change of
+/// the tangent model's Lagrangian gradient `sum_i z_i grad_i` between the two designs. The
+/// pieces must correspond one to one (the same constraints in the same order, as in
+/// problems whose pieces do not come from sampled envelopes); otherwise `b` is kept.
+fn update_bfgs(b: &mut [f64], kappa: &[f64], next: &[f64], old: &[Piece], new: &[Piece], z: &[f64]) {
+    let q = kappa.len();
+    if old.len() != new.len() || z.len() < old.len() {
+        return;
+    }
+    let s: Vec<f64> = next.iter().zip(kappa).map(|(a, b)| a - b).collect();
+    let mut y = vec![0.0; q];
+    for ((p0, p1), zi) in old.iter().zip(new).zip(z) {
+        for (yj, (a, b)) in y.iter_mut().zip(p1.grad.iter().zip(&p0.grad)) {
+            *yj += zi * (a - b);
+        }
+    }
+    let sy: f64 = s.iter().zip(&y).map(|(a, b)| a * b).sum();
+    let times = |b: &[f64]| -> Vec<f64> {
+        (0..q)
+            .map(|i| (0..q).map(|j| b[i * q + j] * s[j]).sum())
+            .collect()
+    };
+    let mut bs = times(b);
+    let mut sbs: f64 = s.iter().zip(&bs).map(|(a, b)| a * b).sum();
+    if sbs <= 0.0 {
+        // B s = 0 (at the start, B = 0): start from the secant scaling (y^T y / s^T y) I.
+        let yy: f64 = y.iter().map(|v| v * v).sum();
+        if !(sy > 0.0 && yy > 0.0) {
+            return;
+        }
+        for i in 0..q {
+            b[i * q + i] = yy / sy;
+        }
+        bs = times(b);
+        sbs = s.iter().zip(&bs).map(|(a, b)| a * b).sum();
+    }
+    let theta = if sy >= 0.2 * sbs {
+        1.0
+    } else {
+        0.8 * sbs / (sbs - sy)
+    };
+    let r: Vec<f64> = y
+        .iter()
+        .zip(&bs)
+        .map(|(y, bs)| theta * y + (1.0 - theta) * bs)
+        .collect();
+    let sr: f64 = s.iter().zip(&r).map(|(a, b)| a * b).sum();
+    if !(sr > 0.0 && sr.is_finite()) {
+        return;
+    }
+    for i in 0..q {
+        for j in 0..q {
+            b[i * q + j] += r[i] * r[j] / sr - bs[i] * bs[j] / sbs;
+        }
+    }
 }
 
 #[cfg(test)]
@@ -252,6 +348,58 @@ mod tests {
             g,
             smooth: false,
         }
+    }
+
+    fn piece(grad: Vec<f64>) -> Piece {
+        Piece {
+            value: 0.0,
+            grad,
+            hard: true,
+        }
+    }
+
+    #[test]
+    fn bfgs_learns_the_curvature_of_a_quadratic() {
+        // One piece, the gradient of 0.5 x^T H x: after every step the secant condition
+        // B s = y holds and B stays symmetric positive definite.
+        let h = [[4.0, 1.0], [1.0, 2.0]];
+        let grad = |x: &[f64]| vec![h[0][0] * x[0] + h[0][1] * x[1], h[1][0] * x[0] + h[1][1] * x[1]];
+        let mut b = vec![0.0; 4];
+        let mut x = vec![1.0, 1.0];
+        for step in [[0.5, 0.0], [0.0, 0.5], [0.3, -0.2], [-0.1, 0.4]] {
+            let next = vec![x[0] + step[0], x[1] + step[1]];
+            update_bfgs(
+                &mut b,
+                &x,
+                &next,
+                &[piece(grad(&x))],
+                &[piece(grad(&next))],
+                &[1.0],
+            );
+            let bs = [b[0] * step[0] + b[1] * step[1], b[2] * step[0] + b[3] * step[1]];
+            let y = [grad(&next)[0] - grad(&x)[0], grad(&next)[1] - grad(&x)[1]];
+            assert!(
+                (bs[0] - y[0]).abs() < 1e-12 && (bs[1] - y[1]).abs() < 1e-12,
+                "{b:?}"
+            );
+            assert!((b[1] - b[2]).abs() < 1e-12 && b[0] > 0.0 && b[0] * b[3] - b[1] * b[2] > 0.0);
+            x = next;
+        }
+        // Negative curvature along a step (s^T y < 0) is damped: B stays positive definite.
+        let next = vec![x[0] + 0.2, x[1]];
+        update_bfgs(
+            &mut b,
+            &x,
+            &next,
+            &[piece(vec![1.0, 0.0])],
+            &[piece(vec![0.5, 0.0])],
+            &[1.0],
+        );
+        assert!(b[0] > 0.0 && b[0] * b[3] - b[1] * b[2] > 0.0, "{b:?}");
+        // Pieces that do not correspond leave B alone.
+        let kept = b.clone();
+        update_bfgs(&mut b, &x, &[0.0, 0.0], &[], &[piece(vec![1.0, 1.0])], &[1.0]);
+        assert_eq!(b, kept);
     }
 
     #[test]

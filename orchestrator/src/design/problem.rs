@@ -171,9 +171,21 @@ pub struct Options {
     pub peaks_per_band: usize,
     /// Leading closed-loop modes of each abscissa constraint kept in the tangent program.
     pub modes_per_abscissa: usize,
+    /// The quadratic term of the tangent program: `"identity"` (`delta I`, seed 002) or
+    /// `"bfgs"` (`delta I + B`, `B` a damped BFGS estimate of the curvature of the
+    /// tangent model's Lagrangian, for smooth problems with many variables).
+    pub metric: Metric,
     /// The stages run in order, each starting from the previous one's result:
     /// `"linear"` (the FMU's linearization per variant) and `"nonlinear"` (the FMU).
     pub stages: Vec<Stage>,
+}
+
+/// The quadratic term of the tangent program.
+#[derive(Clone, Copy, Debug, Deserialize, serde::Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum Metric {
+    Identity,
+    Bfgs,
 }
 
 /// What a design stage simulates.
@@ -198,6 +210,7 @@ impl Default for Options {
             samples_per_envelope: 12,
             peaks_per_band: 8,
             modes_per_abscissa: 4,
+            metric: Metric::Identity,
             stages: vec![Stage::Nonlinear],
         }
     }

@@ -97,6 +97,7 @@ pub fn result_json(problem: &Problem, outcome: &Outcome, simulations: usize, wal
     let best = &outcome.best;
     json!({
         "status": outcome.status,
+        "error": outcome.error,
         "design": design_json(problem, &best.kappa),
         "f": best.f,
         "g": best.g,

@@ -63,8 +63,16 @@ pub struct Tangent {
     pub multipliers: Vec<f64>,
 }
 
-/// Solves the tangent program; `lower`/`upper` bound `h` (may be infinite).
-pub fn solve(rows: &[Row], delta: f64, lower: &[f64], upper: &[f64]) -> Result<Tangent, String> {
+/// Solves the tangent program `min t + h^T (delta I + B) h / 2` over the rows; `metric`
+/// is `B` (row-major `q x q`, symmetric positive semidefinite; empty for none) and
+/// `lower`/`upper` bound `h` (may be infinite).
+pub fn solve(
+    rows: &[Row],
+    delta: f64,
+    metric: &[f64],
+    lower: &[f64],
+    upper: &[f64],
+) -> Result<Tangent, String> {
     let q = lower.len();
     let n = q + 1;
     // Constraint rows: model rows, then finite bounds.
@@ -103,13 +111,20 @@ pub fn solve(rows: &[Row], delta: f64, lower: &[f64], upper: &[f64]) -> Result<T
     }
     let a = CscMatrix::new(m, n, colptr, rowval, nzval);
     let b: Vec<f64> = a_rows.iter().map(|(_, b)| *b).collect();
-    let p = CscMatrix::new(
-        n,
-        n,
-        (0..=n).map(|i| i.saturating_sub(1)).collect(),
-        (1..n).collect(),
-        vec![delta; q],
-    );
+    // Upper triangle of P = blkdiag(0, delta I + B), column by column.
+    let (mut pcol, mut prow, mut pval) = (vec![0usize, 0], Vec::new(), Vec::new());
+    for j in 0..q {
+        for i in 0..=j {
+            let b = if metric.is_empty() { 0.0 } else { metric[i * q + j] };
+            let v = b + if i == j { delta } else { 0.0 };
+            if v != 0.0 {
+                prow.push(i + 1);
+                pval.push(v);
+            }
+        }
+        pcol.push(prow.len());
+    }
+    let p = CscMatrix::new(n, n, pcol, prow, pval);
     let mut lin = vec![0.0; n];
     lin[0] = 1.0;
     let settings = DefaultSettingsBuilder::default()
@@ -174,7 +189,7 @@ mod tests {
         let inf = [f64::INFINITY; 2];
         let r = rows();
         let delta = 2.0;
-        let sol = solve(&r, delta, &inf.map(|x: f64| -x), &inf).unwrap();
+        let sol = solve(&r, delta, &[], &inf.map(|x: f64| -x), &inf).unwrap();
         let lam = &sol.multipliers;
         assert!((lam.iter().sum::<f64>() - 1.0).abs() < 1e-8, "{lam:?}");
         for j in 0..2 {
@@ -197,7 +212,7 @@ mod tests {
             c: 0.0,
             grad: vec![-1.0],
         }];
-        let sol = solve(&r, 1e-3, &[-0.2], &[0.25]).unwrap();
+        let sol = solve(&r, 1e-3, &[], &[-0.2], &[0.25]).unwrap();
         assert!((sol.h[0] - 0.25).abs() < 1e-7, "{:?}", sol.h);
     }
 
