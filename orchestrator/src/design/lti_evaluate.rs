@@ -120,18 +120,23 @@ impl LtiCheck {
         }
     }
 
-    fn close(
-        &self,
-        k: &LtiConstraint,
-        c: &Controller,
-        lin: &Linearization,
-    ) -> Result<(ClosedLoop, f64), String> {
-        let cl = self
-            .plant(k, lin, c)?
+    fn close(&self, k: &LtiConstraint, c: &Controller, lin: &Linearization) -> Result<ClosedLoop, String> {
+        self.plant(k, lin, c)?
             .close(c)
-            .map_err(|e| format!("{} '{}' ({}): {e}", k.kind.label(), k.name, self.variant))?;
-        let alpha = abscissa::spectral_abscissa(&cl.sys.a)?;
-        Ok((cl, alpha))
+            .map_err(|e| format!("{} '{}' ({}): {e}", k.kind.label(), k.name, self.variant))
+    }
+
+    /// The error for the pieces of a norm on an unstable closed loop.
+    fn unstable(&self, k: &LtiConstraint, cl: &ClosedLoop) -> String {
+        let alpha = abscissa::spectral_abscissa(&cl.sys.a).unwrap_or(f64::NAN);
+        format!(
+            "{} '{}' ({}): the linearized closed loop is unstable (spectral abscissa {alpha:.4e} 1/s), so the \
+             norm is infinite and has no gradient; start from a stabilizing design (an [[abscissa]] \
+             constraint alone can find one)",
+            k.kind.label(),
+            k.name,
+            self.variant
+        )
     }
 
     /// The constraint's value at controller `c`.
@@ -142,14 +147,15 @@ impl LtiCheck {
         lin: &Linearization,
         hard: bool,
     ) -> Result<LtiValue, String> {
-        let (cl, alpha) = self.close(k, c, lin)?;
+        let cl = self.close(k, c, lin)?;
         let mut frequency = None;
         let measure = match k.kind {
             LtiKind::Abscissa => {
-                frequency = abscissa::eigenvalues(&cl.sys.a)?.first().map(|l| l.im.abs());
-                alpha
+                let leading = abscissa::eigenvalues(&cl.sys.a)?.first().copied();
+                frequency = leading.map(|l| l.im.abs());
+                leading.map_or(f64::NEG_INFINITY, |l| l.re)
             }
-            _ if alpha >= 0.0 => f64::INFINITY,
+            LtiKind::Hinf(_) if abscissa::spectral_abscissa(&cl.sys.a)? >= 0.0 => f64::INFINITY,
             LtiKind::Hinf(band) => {
                 let p = hinf::peak(&cl.sys, band)?;
                 frequency = Some(p.frequency);
@@ -181,22 +187,15 @@ impl LtiCheck {
         o: &Options,
         hard: bool,
     ) -> Result<Vec<Piece>, String> {
-        let (cl, alpha) = self.close(k, c, lin)?;
+        let cl = self.close(k, c, lin)?;
         let order = c.order();
         let piece = |value: f64, g: &MatrixGradient| Piece {
             value,
             grad: cl.design_gradient(space, order, g),
             hard,
         };
-        if k.kind != LtiKind::Abscissa && alpha >= 0.0 {
-            return Err(format!(
-                "{} '{}' ({}): the linearized closed loop is unstable (spectral abscissa {alpha:.4e} 1/s), so the \
-                 norm is infinite and has no gradient; start from a stabilizing design (an [[abscissa]] \
-                 constraint alone can find one)",
-                k.kind.label(),
-                k.name,
-                self.variant
-            ));
+        if matches!(k.kind, LtiKind::Hinf(_)) && abscissa::spectral_abscissa(&cl.sys.a)? >= 0.0 {
+            return Err(self.unstable(k, &cl));
         }
         let (n, m, p) = (cl.sys.states(), cl.sys.inputs(), cl.sys.outputs());
         Ok(match k.kind {
@@ -219,12 +218,15 @@ impl LtiCheck {
                 }
                 out
             }
-            LtiKind::H2 => {
-                let (v, g) = h2::norm(&cl.sys)?;
-                vec![piece(v / k.bound - 1.0, &g.scaled(1.0 / k.bound))]
-            }
-            LtiKind::Variance => {
-                let (v, g) = h2::squared_norm(&cl.sys)?;
+            LtiKind::H2 | LtiKind::Variance => {
+                let (v, g) = if k.kind == LtiKind::H2 {
+                    h2::norm(&cl.sys)?
+                } else {
+                    h2::squared_norm(&cl.sys)?
+                };
+                if !v.is_finite() {
+                    return Err(self.unstable(k, &cl));
+                }
                 vec![piece(v / k.bound - 1.0, &g.scaled(1.0 / k.bound))]
             }
         })
@@ -238,7 +240,7 @@ impl LtiCheck {
         lin: &Linearization,
         o: &Options,
     ) -> Result<LtiCurve, String> {
-        let (cl, _) = self.close(k, c, lin)?;
+        let cl = self.close(k, c, lin)?;
         Ok(match k.kind {
             LtiKind::Abscissa => LtiCurve::Poles {
                 poles: abscissa::eigenvalues(&cl.sys.a)?,

@@ -9,18 +9,22 @@
 use super::{MatrixGradient, abscissa, lyapunov};
 use crate::statespace::StateSpace;
 
-/// `J = ||G||_2^2` with its gradient.
+/// `J = ||G||_2^2` with its gradient; infinite (with a zero gradient) for an unstable
+/// system, which the Lyapunov solver detects, so stable systems need no eigenvalue solve.
 pub fn squared_norm(sys: &StateSpace) -> Result<(f64, MatrixGradient), String> {
     if sys.d.iter().any(|&v| v != 0.0) {
         return Err("the H2 norm of a transfer with direct feedthrough (D != 0) is infinite".into());
     }
-    let alpha = abscissa::spectral_abscissa(&sys.a)?;
-    if alpha >= 0.0 {
-        return Err(format!(
-            "the H2 norm of an unstable system is infinite (spectral abscissa {alpha:.4e})"
-        ));
-    }
-    let p = lyapunov::solve(&sys.a, &(&sys.b * sys.b.transpose()))?;
+    let p = match lyapunov::solve(&sys.a, &(&sys.b * sys.b.transpose())) {
+        Ok(p) => p,
+        Err(_) if abscissa::spectral_abscissa(&sys.a)? >= 0.0 => {
+            return Ok((
+                f64::INFINITY,
+                MatrixGradient::zeros(sys.states(), sys.inputs(), sys.outputs()),
+            ));
+        }
+        Err(e) => return Err(e),
+    };
     let at = sys.a.transpose();
     let q = lyapunov::solve(&at, &(sys.c.transpose() * &sys.c))?;
     let j = (&sys.c * &p * sys.c.transpose()).trace().max(0.0);
@@ -110,11 +114,14 @@ mod tests {
     }
 
     #[test]
-    fn feedthrough_and_instability_are_errors() {
+    fn feedthrough_is_an_error_and_instability_infinite() {
         let g = StateSpace::from_tf(&[1.0, 0.0], &[1.0, 1.0]).unwrap();
         assert!(squared_norm(&g).unwrap_err().contains("feedthrough"));
-        let u = StateSpace::from_tf(&[1.0], &[1.0, -1.0]).unwrap();
-        assert!(squared_norm(&u).unwrap_err().contains("unstable"));
+        for den in [[1.0, -1.0], [1.0, 0.0]] {
+            let u = StateSpace::from_tf(&[1.0], &den).unwrap();
+            assert_eq!(squared_norm(&u).unwrap().0, f64::INFINITY, "{den:?}");
+            assert_eq!(norm(&u).unwrap().0, f64::INFINITY);
+        }
         // 1 / (s + a): ||G||_2^2 = 1 / (2 a).
         let g = StateSpace::from_tf(&[1.0], &[1.0, 4.0]).unwrap();
         assert!((squared_norm(&g).unwrap().0 - 0.125).abs() < 1e-15);
