@@ -125,8 +125,7 @@ fn gradients_with_respect_to_the_areas() {
 }
 
 fn truss_lengths() -> Vec<f64> {
-    // Lengths from the embedded geometry, read back through the FMU's weight output at
-    // unit area in one member at a time would be circular; the data's coordinates give them.
+    // Member lengths from the data's coordinates, independently of the model crate.
     let text =
         std::fs::read_to_string(fmusyn_tests::workspace().join("models/truss/data/draper_i_truss.json"))
             .unwrap();

@@ -225,6 +225,22 @@ pub struct SignalRef {
     pub rate: bool,
 }
 
+impl SignalRef {
+    /// `rate(<control>)` or a plain column name.
+    pub fn parse(raw: &str) -> Self {
+        match raw.strip_prefix("rate(").and_then(|r| r.strip_suffix(')')) {
+            Some(inner) => SignalRef {
+                column: inner.to_owned(),
+                rate: true,
+            },
+            None => SignalRef {
+                column: raw.to_owned(),
+                rate: false,
+            },
+        }
+    }
+}
+
 /// Piecewise-constant bounds, already scaled.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Envelope {
@@ -407,16 +423,7 @@ impl Problem {
             let mut envelopes = Vec::new();
             for e in &s.envelopes {
                 let raw = e.signal.get_ref();
-                let signal = match raw.strip_prefix("rate(").and_then(|r| r.strip_suffix(')')) {
-                    Some(inner) => SignalRef {
-                        column: inner.to_owned(),
-                        rate: true,
-                    },
-                    None => SignalRef {
-                        column: raw.clone(),
-                        rate: false,
-                    },
-                };
+                let signal = SignalRef::parse(raw);
                 if signal.rate && !controller.controls.contains(&signal.column) {
                     return Err(format!(
                         "{}: {key}: rate() applies to controls, and '{}' is not one",
@@ -488,16 +495,7 @@ impl Problem {
                     .iter()
                     .position(|s| &s.name == scenario)
                     .ok_or_else(|| format!("objective: no scenario '{scenario}'"))?;
-                let signal = match signal.strip_prefix("rate(").and_then(|r| r.strip_suffix(')')) {
-                    Some(inner) => SignalRef {
-                        column: inner.to_owned(),
-                        rate: true,
-                    },
-                    None => SignalRef {
-                        column: signal.clone(),
-                        rate: false,
-                    },
-                };
+                let signal = SignalRef::parse(signal);
                 Some(Objective::Response {
                     scenario,
                     signal,
