@@ -13,7 +13,7 @@
 //! deterministic, so serial and parallel runs give the same bits.
 
 use super::envelope::{Violation, signal_at, signal_values};
-use super::lti_evaluate::{LtiCheck, LtiCurve, LtiValue};
+use super::lti_evaluate::{LtiCheck, LtiCurve, LtiValue, ParameterStep};
 use super::models::Models;
 use super::problem::{Objective, ObjectiveKind, Problem, SignalRef};
 use crate::controller::Controller;
@@ -378,35 +378,47 @@ impl<'a> Evaluator<'a> {
 
     /// The tangent pieces of every frequency-domain or stability constraint at `kappa`, in
     /// the order of [`Point::lti`]: analytic gradients for the gains, and for designed FMU
-    /// parameters the central difference of the constraint's value (given to every piece
-    /// of the constraint).
+    /// parameters the same matrix gradients along the central difference of the
+    /// linearized closed loop (see [`LtiCheck::pieces`]).
     pub fn lti_pieces(&self, kappa: &[f64]) -> Result<Vec<Vec<Piece>>, String> {
         let c = self.controller(kappa);
-        let mut pieces = self
-            .lti
+        let steps = self.parameter_steps(kappa);
+        // Every perturbed linearization once, in parallel, before the checks share them.
+        let mut variants: Vec<&str> = self.lti.iter().map(|chk| chk.variant.as_str()).collect();
+        variants.sort_unstable();
+        variants.dedup();
+        let perturbed = variants
+            .par_iter()
+            .flat_map_iter(|&v| steps.iter().map(move |s| (v, s)))
+            .map(|(v, (_, plus, minus, _))| Ok((v, self.model(v, plus)?, self.model(v, minus)?)))
+            .collect::<Result<Vec<_>, String>>()?;
+        self.lti
             .par_iter()
             .map(|chk| {
                 let k = &self.problem.lti[chk.constraint];
                 let model = self.model(&chk.variant, kappa)?;
+                let mine = perturbed
+                    .iter()
+                    .filter(|(v, _, _)| *v == chk.variant)
+                    .zip(&steps)
+                    .map(|((_, plus, minus), (j, _, _, width))| ParameterStep {
+                        index: *j,
+                        plus: plus.linearization(),
+                        minus: minus.linearization(),
+                        width: *width,
+                    })
+                    .collect::<Vec<_>>();
                 chk.pieces(
                     k,
                     &c,
                     model.linearization(),
+                    &mine,
                     &self.problem.space,
                     &self.problem.options,
                     self.lti_hard(chk),
                 )
             })
-            .collect::<Result<Vec<_>, String>>()?;
-        for (j, plus, minus, width) in self.parameter_steps(kappa) {
-            let (p, m) = (self.lti_values(&plus)?, self.lti_values(&minus)?);
-            for ((list, p), m) in pieces.iter_mut().zip(&p).zip(&m) {
-                for piece in list {
-                    piece.grad[j] = (p.violation - m.violation) / width;
-                }
-            }
-        }
-        Ok(pieces)
+            .collect()
     }
 
     /// What the report plots for every frequency-domain or stability constraint at `kappa`,

@@ -15,7 +15,9 @@ use crate::controller::Controller;
 use crate::linearize::Linearization;
 use crate::norms::hinf::{self, Band};
 use crate::norms::{MatrixGradient, abscissa, h2};
+use crate::statespace::StateSpace;
 use faer::c64;
+use nalgebra::DMatrix;
 
 /// The value of one constraint on one variant.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -49,6 +51,15 @@ pub enum LtiCurve {
     Poles { poles: Vec<c64>, bound: f64 },
     /// A norm without a plot of its own.
     None,
+}
+
+/// A designed FMU parameter's central-difference step: the variant's linearizations at
+/// `kappa + h e_index` and `kappa - h e_index`, `width` apart.
+pub struct ParameterStep<'l> {
+    pub index: usize,
+    pub plus: &'l Linearization,
+    pub minus: &'l Linearization,
+    pub width: f64,
 }
 
 /// One constraint on one plant variant, its names resolved; the generalized plant is
@@ -178,21 +189,44 @@ impl LtiCheck {
     /// The tangent pieces at controller `c`: the leading modes (abscissa), the peak and
     /// local peaks with every singular value of their top cluster (H-infinity), or the
     /// value with its gradient (H2, variance).
+    ///
+    /// Gains get their gradients through the interconnection; each designed FMU parameter
+    /// gets the same matrix gradient applied to the central difference of the closed-loop
+    /// matrices over its `steps` (a re-linearization, but no further norm or eigenvalue
+    /// computation).
+    #[allow(clippy::too_many_arguments)]
     pub fn pieces(
         &self,
         k: &LtiConstraint,
         c: &Controller,
         lin: &Linearization,
+        steps: &[ParameterStep],
         space: &DesignSpace,
         o: &Options,
         hard: bool,
     ) -> Result<Vec<Piece>, String> {
         let cl = self.close(k, c, lin)?;
         let order = c.order();
-        let piece = |value: f64, g: &MatrixGradient| Piece {
-            value,
-            grad: cl.design_gradient(space, order, g),
-            hard,
+        let moves = steps
+            .iter()
+            .map(|s| {
+                let (p, m) = (self.close(k, c, s.plus)?.sys, self.close(k, c, s.minus)?.sys);
+                let per = |x: &DMatrix<f64>, y: &DMatrix<f64>| (x - y) / s.width;
+                let d = StateSpace {
+                    a: per(&p.a, &m.a),
+                    b: per(&p.b, &m.b),
+                    c: per(&p.c, &m.c),
+                    d: per(&p.d, &m.d),
+                };
+                Ok((s.index, d))
+            })
+            .collect::<Result<Vec<_>, String>>()?;
+        let piece = |value: f64, g: &MatrixGradient| {
+            let mut grad = cl.design_gradient(space, order, g);
+            for (j, d) in &moves {
+                grad[*j] = g.along(d);
+            }
+            Piece { value, grad, hard }
         };
         if matches!(k.kind, LtiKind::Hinf(_)) && abscissa::spectral_abscissa(&cl.sys.a)? >= 0.0 {
             return Err(self.unstable(k, &cl));

@@ -11,6 +11,7 @@ pub mod h2;
 pub mod hinf;
 pub mod lyapunov;
 
+use crate::statespace::StateSpace;
 use nalgebra::DMatrix;
 
 /// The gradient of a scalar function of `(A, B, C, D)`.
@@ -31,6 +32,12 @@ impl MatrixGradient {
             c: DMatrix::zeros(p, n),
             d: DMatrix::zeros(p, m),
         }
+    }
+
+    /// The directional derivative `<G_A, dA> + <G_B, dB> + <G_C, dC> + <G_D, dD>` along the
+    /// change `d` of the system's matrices.
+    pub fn along(&self, d: &StateSpace) -> f64 {
+        self.a.dot(&d.a) + self.b.dot(&d.b) + self.c.dot(&d.c) + self.d.dot(&d.d)
     }
 
     /// Scales every block.
