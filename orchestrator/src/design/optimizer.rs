@@ -183,9 +183,21 @@ pub fn optimize(
                 continue;
             };
             let theta = tangent.model;
+            // Worse than not moving: the QP solver stopped short of the solution; treat
+            // it like an unsolved program.
+            if theta > o.model_tolerance {
+                delta = (delta * 10.0).min(1e8);
+                continue;
+            }
 
             let step = norm(&tangent.h);
             if step <= o.step_tolerance * (1.0 + norm(&point.kappa)) || theta >= -o.model_tolerance {
+                if metric.iter().any(|&b| b != 0.0) {
+                    // A metric grown from noisy curvature pairs (a leading mode that
+                    // switched, say) can pin the step: restart it before giving up.
+                    metric.fill(0.0);
+                    continue;
+                }
                 vanished = true;
                 break;
             }
