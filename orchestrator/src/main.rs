@@ -89,6 +89,33 @@ enum Command {
         /// Continue the run checkpointed in --out.
         #[arg(long)]
         resume: bool,
+        /// With --resume: continue even if the problem file or the FMU changed since.
+        #[arg(long, requires = "resume")]
+        force: bool,
+        /// Override options.max_iterations.
+        #[arg(long)]
+        max_iterations: Option<usize>,
+        /// Replace the bound of a frequency-domain or stability constraint.
+        #[arg(long = "bound", value_name = "NAME=VALUE", value_parser = parse_bound)]
+        bounds: Vec<(String, f64)>,
+    },
+    /// Designs over the grid of constraint bounds in the problem's [sweep], from several
+    /// starts per cell; a table and a plot of the best objective per cell.
+    Sweep {
+        /// Problem file with a [sweep] section.
+        problem: PathBuf,
+        /// Output directory: sweep.json, sweep.csv, sweep.md, sweep.svg, cell-NN/.
+        #[arg(long, default_value = "sweep-out")]
+        out: PathBuf,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress bar and no table.
+        #[arg(long)]
+        quiet: bool,
+        /// Keep the designs an earlier sweep of the same problem file finished in --out.
+        #[arg(long)]
+        resume: bool,
         /// Override options.max_iterations.
         #[arg(long)]
         max_iterations: Option<usize>,
@@ -100,6 +127,9 @@ enum Command {
         /// result.json of a design run (or any JSON with a "design" map).
         #[arg(long)]
         design: PathBuf,
+        /// Replace the bound of a frequency-domain or stability constraint.
+        #[arg(long = "bound", value_name = "NAME=VALUE", value_parser = parse_bound)]
+        bounds: Vec<(String, f64)>,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -162,6 +192,18 @@ impl ExperimentArgs {
     }
 }
 
+/// `NAME=VALUE`, split at the last `=` (constraint names may hold spaces).
+fn parse_bound(s: &str) -> std::result::Result<(String, f64), String> {
+    let (name, value) = s
+        .rsplit_once('=')
+        .ok_or_else(|| format!("'{s}': expected NAME=VALUE"))?;
+    let v = value
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{s}': '{value}' is not a number"))?;
+    Ok((name.trim().to_owned(), v))
+}
+
 fn main() -> ExitCode {
     // Output piped into `head` and the like ends the process quietly, as other command-line
     // tools do, instead of a panic on the broken pipe.
@@ -210,6 +252,8 @@ fn dispatch(command: Command) -> Result<()> {
             json,
             resume,
             max_iterations,
+            bounds,
+            force,
         } => cli::design::design(cli::design::DesignArgs {
             problem: &problem,
             out: &out,
@@ -218,12 +262,30 @@ fn dispatch(command: Command) -> Result<()> {
             json,
             resume,
             max_iterations,
+            bounds: &bounds,
+            force,
+        }),
+        Command::Sweep {
+            problem,
+            out,
+            threads,
+            quiet,
+            resume,
+            max_iterations,
+        } => cli::sweep::sweep(cli::sweep::SweepArgs {
+            problem: &problem,
+            out: &out,
+            threads,
+            quiet,
+            resume,
+            max_iterations,
         }),
         Command::Check {
             problem,
             design,
+            bounds,
             json,
-        } => cli::design::check(&problem, &design, json),
+        } => cli::design::check(&problem, &design, &bounds, json),
         Command::Linearize {
             fmu,
             start_values,

@@ -1,5 +1,6 @@
 //! SVG plots: trajectories (one panel per data set, stacked, one line per signal),
-//! singular values over frequency, and pole maps.
+//! singular values over frequency, pole maps, and sweeps of a design over constraint
+//! bounds.
 
 use plotters::prelude::*;
 use std::path::Path;
@@ -221,4 +222,105 @@ pub fn write_poles_svg(
     }
     draw_legend(&mut chart, SeriesLabelPosition::UpperLeft).map_err(|e| err(&e))?;
     root.present().map_err(|e| err(&e))
+}
+
+/// A tick label with at most three significant digits: `4e-5`, `1.25e2`.
+fn short(v: f64) -> String {
+    let s = format!("{v:.2e}");
+    let (mantissa, exponent) = s.split_once('e').unwrap_or((&s, "0"));
+    let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
+    if exponent == "0" {
+        mantissa.to_owned()
+    } else {
+        format!("{mantissa}e{exponent}")
+    }
+}
+
+/// One curve of a sweep plot: the best value per cell, every start's value, and a
+/// reference to compare with (each as `(x, value)` points).
+pub struct SweepSeries {
+    pub label: String,
+    pub best: Vec<(f64, f64)>,
+    pub starts: Vec<(f64, f64)>,
+    pub reference: Vec<(f64, f64)>,
+}
+
+/// Writes a sweep plot: per series, the best value as a solid line with dots, the other
+/// starts as small crosses and the reference dashed, in the same colour.
+pub fn write_sweep_svg(
+    path: &Path,
+    title: &str,
+    labels: (&str, &str),
+    reference_label: &str,
+    series: &[SweepSeries],
+) -> Result<(), String> {
+    let err = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+    let root = SVGBackend::new(path, (900, 560)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    let all = || {
+        series
+            .iter()
+            .flat_map(|s| s.best.iter().chain(&s.starts).chain(&s.reference))
+    };
+    let (x0, x1) = range(all().map(|p| p.0));
+    let (y0, y1) = range(all().map(|p| p.1).chain([0.0]));
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 18))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x0..x1, y0.max(0.0)..y1)
+        .map_err(|e| err(&e))?;
+    chart
+        .configure_mesh()
+        .x_label_formatter(&|v| short(*v))
+        .x_desc(labels.0)
+        .y_desc(labels.1)
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(|e| err(&e))?;
+    for (i, s) in series.iter().enumerate() {
+        let color = COLORS[i % COLORS.len()];
+        chart
+            .draw_series(LineSeries::new(s.best.iter().copied(), color.stroke_width(2)))
+            .map_err(|e| err(&e))?
+            .label(&s.label)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
+        chart
+            .draw_series(s.best.iter().map(|&p| Circle::new(p, 4, color.filled())))
+            .map_err(|e| err(&e))?;
+        chart
+            .draw_series(
+                s.starts
+                    .iter()
+                    .map(|&p| Cross::new(p, 3, color.mix(0.6).stroke_width(1))),
+            )
+            .map_err(|e| err(&e))?;
+        if !s.reference.is_empty() {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    s.reference.iter().copied(),
+                    6,
+                    4,
+                    color.stroke_width(2),
+                ))
+                .map_err(|e| err(&e))?
+                .label(format!("{} ({reference_label})", s.label))
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 8, y)], color.stroke_width(2)));
+        }
+    }
+    draw_legend(&mut chart, SeriesLabelPosition::UpperRight).map_err(|e| err(&e))?;
+    root.present().map_err(|e| err(&e))
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn short_tick_labels() {
+        let labels: Vec<String> = [3.9999999999999996e-5, 1e-4, 125.0, 2.0, 0.0]
+            .iter()
+            .map(|&v| super::short(v))
+            .collect();
+        assert_eq!(labels, ["4e-5", "1e-4", "1.25e2", "2", "0"]);
+    }
 }

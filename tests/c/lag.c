@@ -97,6 +97,9 @@ EXPORT fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], si
 #ifdef NAN_OUTPUT
         if (vr[i] == 1 && m->time >= 0.5) value[i] = NAN;
 #endif
+#ifdef INF_OUTPUT
+        if (vr[i] == 1 && m->time >= 0.5) value[i] = -INFINITY;
+#endif
     }
     return fmi2OK;
 }
@@ -135,6 +138,18 @@ EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolea
         m->cb.logger(m->cb.componentEnvironment, m->name, fmi2Error, "logStatusError", "solver failure at t = %g (step %g)", t, h);
         return fmi2Error;
     }
+#endif
+#ifdef DOSTEP_STATUS
+    /* -DDOSTEP_STATUS=fmi2Discard or fmi2Fatal: the step from t = 0.5 fails that way. */
+    if (t >= 0.5) {
+        m->cb.logger(m->cb.componentEnvironment, m->name, DOSTEP_STATUS, "logStatusError", "step refused at t = %g", t);
+        return DOSTEP_STATUS;
+    }
+#endif
+#ifdef HUGE_LOG
+    /* Every step logs a message of 50 million characters, and the step from t = 0.5 fails. */
+    m->cb.logger(m->cb.componentEnvironment, m->name, t >= 0.5 ? fmi2Error : fmi2OK, "logAll", "%*s|", 50000000, "x");
+    if (t >= 0.5) return fmi2Error;
 #endif
     double a = 1.0 - exp(-h / m->v[3]);
     m->v[1] += (m->v[2] * m->v[0] - m->v[1]) * a;

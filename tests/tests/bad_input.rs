@@ -163,6 +163,53 @@ fn do_step_error_keeps_the_results_computed_before_it() {
 }
 
 #[test]
+fn do_step_discard_and_fatal_end_the_simulation_with_the_fmu_words() {
+    for status in ["fmi2Discard", "fmi2Fatal"] {
+        let (d, f) = lag_fmu(&[&format!("DOSTEP_STATUS={status}")]);
+        let out = d.path().join("partial.csv");
+        let err = fails(
+            d.path(),
+            &["simulate", f.to_str().unwrap(), "--output", out.to_str().unwrap()],
+            "Lag.fmu",
+            &format!("fmi2DoStep returned {status} at t = 0.5: "),
+        );
+        assert!(err.contains("step refused at t = 0.5"), "{err}");
+        let kept = orchestrator::trajectory::Trajectory::read_csv(&out).unwrap();
+        assert_eq!(kept.len(), 51, "{status}: rows for t = 0 .. 0.5");
+    }
+}
+
+#[test]
+fn a_huge_log_message_is_cut_and_the_error_stays_one_short_line() {
+    let (d, f) = lag_fmu(&["HUGE_LOG"]);
+    let err = fails(
+        d.path(),
+        &[
+            "simulate",
+            f.to_str().unwrap(),
+            "--stop-time",
+            "1",
+            "--step",
+            "0.1",
+        ],
+        "Lag.fmu",
+        "fmi2DoStep returned fmi2Error at t = 0.5",
+    );
+    assert!(err.len() < 2000, "an error of {} bytes", err.len());
+}
+
+#[test]
+fn infinite_output() {
+    let (d, f) = lag_fmu(&["INF_OUTPUT"]);
+    fails(
+        d.path(),
+        &["simulate", f.to_str().unwrap()],
+        "Lag.fmu",
+        "'y' is -inf at t = 0.5",
+    );
+}
+
+#[test]
 fn nan_output() {
     let (d, f) = lag_fmu(&["NAN_OUTPUT"]);
     fails(

@@ -175,10 +175,38 @@ fn resuming_a_checkpoint_reaches_the_uninterrupted_result() {
         (a["iterations"].clone(), a["f"].clone()),
         (b["iterations"].clone(), b["f"].clone())
     );
-    // A changed problem file is refused.
+    // A changed problem file or FMU is refused, unless --force.
+    let refused = |what: &str| {
+        let o = fmusyn(dir.path(), &["design", "pi.toml", "--out", "part", "--resume"]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{what}");
+        assert!(
+            err.contains("part/checkpoint.json")
+                && err.contains(&format!(
+                    "{what} changed since the checkpoint was written (--force resumes anyway)"
+                )),
+            "{err}"
+        );
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+    };
     std::fs::write(dir.path().join("pi.toml"), PI.replace("1.05", "1.06")).unwrap();
-    let o = fmusyn(dir.path(), &["design", "pi.toml", "--out", "part", "--resume"]);
-    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("another version"));
+    refused("pi.toml");
+    let forced = fmusyn(
+        dir.path(),
+        &[
+            "design", "pi.toml", "--out", "part", "--quiet", "--resume", "--force",
+        ],
+    );
+    assert!(
+        forced.status.success(),
+        "{}",
+        String::from_utf8_lossy(&forced.stderr)
+    );
+    assert!(String::from_utf8_lossy(&forced.stderr).contains("resuming anyway (--force)"));
+    std::fs::write(dir.path().join("pi.toml"), PI).unwrap();
+    let (_other_dir, other) = lag_fmu(&["NAN_OUTPUT"]);
+    std::fs::copy(other, dir.path().join("Lag.fmu")).unwrap();
+    refused("Lag.fmu");
 }
 
 #[test]

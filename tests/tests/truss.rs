@@ -181,3 +181,207 @@ fn a_short_structural_design_run_lowers_the_weight_and_meets_every_constraint() 
         }
     }
 }
+
+/// `gt.toml` with its `[sweep]` replaced by `sweep`.
+fn gt_sweep(dir: &std::path::Path, sweep: &str) -> std::path::PathBuf {
+    let path = gt_problem(dir);
+    let text = std::fs::read_to_string(&path).unwrap();
+    let base = &text[..text.find("[sweep]").expect("gt.toml has a [sweep]")];
+    std::fs::write(&path, format!("{base}{sweep}")).unwrap();
+    path
+}
+
+const SMALL_SWEEP: &str = r#"
+[sweep]
+x = { constraint = "line of sight", values = [2e-5, 4e-5] }
+series = { constraint = "control effort", values = [50.0] }
+starts = 2
+spread = 0.25
+
+[sweep.reference]
+label = "seed"
+values = [[3553.6, 2393.5]]
+"#;
+
+fn read_json(path: &std::path::Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+#[test]
+fn a_sweep_designs_every_cell_from_every_start_and_rechecks_the_best() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = gt_sweep(dir.path(), SMALL_SWEEP);
+    let p = p.to_str().unwrap();
+    let sweep = |out: &str, extra: &[&str]| {
+        let mut args = vec!["sweep", p, "--out", out, "--max-iterations", "40", "--quiet"];
+        args.extend(extra);
+        fmusyn_tests::fmusyn_ok(dir.path(), &args);
+        read_json(&dir.path().join(out).join("sweep.json"))
+    };
+    let s = sweep("out", &[]);
+    let cells = s["cells"].as_array().unwrap();
+    assert_eq!(cells.len(), 2);
+    let mut best = Vec::new();
+    for c in cells {
+        let runs = c["runs"].as_array().unwrap();
+        assert_eq!(runs.len(), 2, "{c}");
+        let lightest = runs
+            .iter()
+            .filter(|r| r["feasible"] == true)
+            .map(|r| r["objective"].as_f64().unwrap())
+            .fold(f64::INFINITY, f64::min);
+        let b = &c["best"];
+        assert_eq!(b["objective"].as_f64().unwrap(), lightest, "{c}");
+        assert!(b["checked_max_violation"].as_f64().unwrap() <= 0.0, "{c}");
+        best.push(lightest);
+    }
+    // A looser line-of-sight bound gives a lighter truss.
+    assert!(best[1] < best[0], "{best:?}");
+    // Start 1 scales every start value by a factor within the spread, not all by one.
+    let design = |k: usize| {
+        read_json(&dir.path().join(format!("out/cell-01/start-{k}.json")))["initial"]["design"].clone()
+    };
+    let (d0, d1) = (design(0), design(1));
+    let mut moved = 0;
+    for (name, v0) in d0.as_object().unwrap() {
+        let (v0, v1) = (v0.as_f64().unwrap(), d1[name].as_f64().unwrap());
+        if v0 != 0.0 {
+            let ratio = v1 / v0;
+            assert!((0.75..=1.25).contains(&ratio), "{name}: {v1} from {v0}");
+            moved += usize::from(ratio != 1.0);
+        }
+    }
+    assert!(moved > 10, "only {moved} start values moved");
+    // `fmusyn check` with the cell's bounds passes; with the file's own 1e-5 it fails.
+    let best_file = dir.path().join("out/cell-02/best.json");
+    let check = |bounds: &[&str]| {
+        let mut args = vec!["check", p, "--design", best_file.to_str().unwrap(), "--json"];
+        for b in bounds {
+            args.extend(["--bound", b]);
+        }
+        let v: serde_json::Value = serde_json::from_str(&fmusyn_tests::fmusyn_ok(dir.path(), &args)).unwrap();
+        v["max_violation"].as_f64().unwrap()
+    };
+    assert!(check(&["line of sight=4e-5", "control effort=50"]) <= 0.0);
+    assert!(check(&[]) > 0.5);
+    // The report: the table beside the reference, the plot, one CSV row per design.
+    let md = std::fs::read_to_string(dir.path().join("out/sweep.md")).unwrap();
+    assert!(md.contains("3553.6") && md.contains("2393.5"), "{md}");
+    let svg = std::fs::read_to_string(dir.path().join("out/sweep.svg")).unwrap();
+    assert!(svg.contains("seed"));
+    let csv = std::fs::read_to_string(dir.path().join("out/sweep.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 4);
+    // One thread gives the same designs bit for bit; --resume keeps the finished ones.
+    let serial = sweep("serial", &["--threads", "1"]);
+    let objectives = |s: &serde_json::Value| -> Vec<f64> {
+        s["cells"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .flat_map(|c| {
+                c["runs"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|r| r["objective"].as_f64().unwrap())
+            })
+            .collect()
+    };
+    assert_eq!(objectives(&serial), objectives(&s));
+    let resumed = sweep("out", &["--resume"]);
+    assert_eq!(objectives(&resumed), objectives(&s));
+    let wall = |s: &serde_json::Value| s["cells"][0]["runs"][0]["wall_time_s"].as_f64().unwrap();
+    assert_eq!(wall(&resumed), wall(&s), "the resumed sweep ran start 0 again");
+}
+
+#[test]
+fn bad_sweeps_get_one_line_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    for (sweep, expect) in [
+        (
+            SMALL_SWEEP.replace("\"line of sight\"", "\"sight\""),
+            "sweep.x.constraint: no [[abscissa]], [[hinf]], [[h2]] or [[variance]] named 'sight'",
+        ),
+        (
+            SMALL_SWEEP.replace("[[3553.6, 2393.5]]", "[[3553.6]]"),
+            "sweep.reference.values: want 1 row(s) of 2 values",
+        ),
+        (
+            SMALL_SWEEP.replace("starts = 2", "starts = 0"),
+            "sweep.starts must be at least 1",
+        ),
+        (
+            SMALL_SWEEP.replace("[50.0]", "[-50.0]"),
+            "a norm bound must be positive",
+        ),
+        (String::new(), "no [sweep] section"),
+    ] {
+        let p = gt_sweep(dir.path(), &sweep);
+        let o = fmusyn_tests::fmusyn(dir.path(), &["sweep", p.to_str().unwrap(), "--out", "out"]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{sweep}");
+        assert!(err.contains("gt.toml") && err.contains(expect), "{expect}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+    }
+    let p = gt_sweep(dir.path(), SMALL_SWEEP);
+    let o = fmusyn_tests::fmusyn(
+        dir.path(),
+        &[
+            "check",
+            p.to_str().unwrap(),
+            "--design",
+            "none.json",
+            "--bound",
+            "sight=1",
+        ],
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("gt.toml: --bound: no") && err.contains("'sight'"),
+        "{err}"
+    );
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+}
+
+#[test]
+fn a_run_killed_mid_iteration_resumes_to_the_uninterrupted_design() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = gt_problem(dir.path());
+    let p = p.to_str().unwrap();
+    let run = |out: &str, extra: &[&str]| {
+        let mut args = vec!["design", p, "--out", out, "--max-iterations", "150", "--quiet"];
+        args.extend(extra);
+        fmusyn_tests::fmusyn_ok(dir.path(), &args);
+        read_json(&dir.path().join(out).join("result.json"))
+    };
+    let full = run("full", &[]);
+    let mut child = std::process::Command::new(fmusyn_tests::fmusyn_binary())
+        .current_dir(dir.path())
+        .args(["design", p, "--out", "part", "--max-iterations", "150", "--quiet"])
+        .spawn()
+        .unwrap();
+    // The checkpoint is replaced atomically after every iteration: kill -9 after the 20th.
+    let checkpoint = dir.path().join("part/checkpoint.json");
+    let t0 = std::time::Instant::now();
+    loop {
+        assert!(t0.elapsed().as_secs() < 60, "no checkpoint past iteration 20");
+        let it = std::fs::read_to_string(&checkpoint)
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+            .and_then(|v| v["state"]["iteration"].as_u64());
+        if it.is_some_and(|i| i >= 20) {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    }
+    child.kill().unwrap();
+    let status = child.wait().unwrap();
+    assert!(!status.success(), "the run ended before it was killed");
+    assert!(!dir.path().join("part/result.json").exists());
+    let resumed = run("part", &["--resume"]);
+    assert_eq!(resumed["design"], full["design"], "bit-identical design");
+    assert_eq!(
+        (&resumed["f"], &resumed["iterations"], &resumed["status"]),
+        (&full["f"], &full["iterations"], &full["status"])
+    );
+}

@@ -33,6 +33,10 @@ pub struct Instance<M: Model> {
     rk4: Rk4,
 }
 
+/// The most RK4 substeps one `fmi2DoStep` takes: a longer step is refused rather than
+/// left to run for hours (or, for a step of 1e300 s, forever).
+const MAX_SUBSTEPS: f64 = 1e6;
+
 fn table<M: Model>() -> &'static ModelTable {
     M::table()
 }
@@ -229,6 +233,12 @@ impl<M: Model> Instance<M> {
         }
         let model = self.s.model.as_ref().expect("model built above");
         let max_step = self.s.values[tab.internal_step];
+        if h / max_step > MAX_SUBSTEPS {
+            return Err(format!(
+                "a communication step of {h} s needs more than {MAX_SUBSTEPS:e} substeps of internal_step = \
+                 {max_step} s; take smaller communication steps or raise internal_step"
+            ));
+        }
         let u = &self.u;
         self.rk4.integrate(
             |ti, x, dx| model.derivatives(ti, x, u, dx),

@@ -305,3 +305,25 @@ fn debug_logging_filters_by_category() {
         fmi2FreeInstance(c);
     }
 }
+
+#[test]
+fn a_step_too_long_for_the_integrator_is_refused_at_once() {
+    for h in [1e300, f64::MAX, 1e5 + 0.5] {
+        let c = instantiate(1);
+        init(c);
+        let t0 = std::time::Instant::now();
+        assert_eq!(unsafe { fmi2DoStep(c, 0.0, h, 1) }, Status::Error, "h = {h}");
+        assert!(t0.elapsed().as_secs() < 5, "h = {h} took {:?}", t0.elapsed());
+        assert!(
+            last_log().contains("needs more than 1e6 substeps"),
+            "{}",
+            last_log()
+        );
+        unsafe { fmi2FreeInstance(c) };
+    }
+    // The longest accepted step: 1e6 substeps of 0.01 s.
+    let c = instantiate(1);
+    init(c);
+    assert_eq!(unsafe { fmi2DoStep(c, 0.0, 1e4, 1) }, Status::Ok);
+    unsafe { fmi2FreeInstance(c) };
+}

@@ -1,13 +1,12 @@
 //! `fmusyn design` and `fmusyn check`.
 
+use super::{stop_flag, thread_pool};
 use anyhow::{Result, anyhow, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use orchestrator::design::{Checkpoint, Evaluator, Problem, Record, Stage, Status, optimize, report};
 use orchestrator::fmu::Fmu;
 use serde_json::json;
 use std::path::Path;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// How a design run reports and where it resumes.
@@ -19,21 +18,38 @@ pub struct DesignArgs<'a> {
     pub json: bool,
     pub resume: bool,
     pub max_iterations: Option<usize>,
+    /// Constraint bounds replaced, by name.
+    pub bounds: &'a [(String, f64)],
+    /// Resume even if the problem file or the FMU changed since the checkpoint.
+    pub force: bool,
 }
 
-fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
-    let mut b = rayon::ThreadPoolBuilder::new();
-    if let Some(n) = threads {
-        b = b.num_threads(n);
+/// The SHA-256 of a file's bytes, in hex.
+fn file_sha256(path: &Path) -> Result<String> {
+    use sha2::{Digest, Sha256};
+    let bytes = std::fs::read(path).map_err(|e| anyhow!("{}: {e}", path.display()))?;
+    Ok(Sha256::digest(&bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect())
+}
+
+/// Loads `path` with the constraint bounds of `bounds` replaced.
+fn load(path: &Path, bounds: &[(String, f64)]) -> Result<Problem> {
+    let mut problem = Problem::load(path).map_err(|e| anyhow!(e))?;
+    for (name, value) in bounds {
+        problem
+            .set_bound(name, *value)
+            .map_err(|e| anyhow!("{}: {e}", path.display()))?;
     }
-    b.build()
-        .map_err(|e| anyhow!("cannot start the thread pool: {e}"))
+    Ok(problem)
 }
 
 /// What `checkpoint.json` holds: the stage, its state, and the rows of finished stages.
 #[derive(serde::Serialize, serde::Deserialize)]
 struct Saved {
     problem_sha256: String,
+    fmu_sha256: String,
     stage: usize,
     state: Checkpoint,
     finished: Vec<(Stage, Record)>,
@@ -64,11 +80,12 @@ fn curve_pairs(ev: &Evaluator, initial: &[f64], best: &[f64]) -> Result<Vec<repo
 
 /// Runs the design stages and writes the report into `out`.
 pub fn design(a: DesignArgs) -> Result<()> {
-    let mut problem = Problem::load(a.problem).map_err(|e| anyhow!(e))?;
+    let mut problem = load(a.problem, a.bounds)?;
     if let Some(n) = a.max_iterations {
         problem.options.max_iterations = n;
     }
     let fmu = Fmu::open(&problem.fmu)?;
+    let fmu_sha256 = file_sha256(&problem.fmu)?;
     let at = |e: String| anyhow!("{}: {e}", a.problem.display());
     std::fs::create_dir_all(a.out).map_err(|e| anyhow!("{}: {e}", a.out.display()))?;
     let checkpoint = a.out.join("checkpoint.json");
@@ -77,17 +94,28 @@ pub fn design(a: DesignArgs) -> Result<()> {
         let text =
             std::fs::read_to_string(&checkpoint).map_err(|e| anyhow!("{}: {e}", checkpoint.display()))?;
         let s: Saved = serde_json::from_str(&text).map_err(|e| anyhow!("{}: {e}", checkpoint.display()))?;
-        if s.problem_sha256 != problem.sha256 {
-            bail!(
-                "{}: the checkpoint belongs to another version of {}",
-                checkpoint.display(),
-                a.problem.display()
+        let changed = [
+            (s.problem_sha256 != problem.sha256, a.problem),
+            (s.fmu_sha256 != fmu_sha256, problem.fmu.as_path()),
+        ];
+        for (_, file) in changed.iter().filter(|(c, _)| *c) {
+            if !a.force {
+                bail!(
+                    "{}: {} changed since the checkpoint was written (--force resumes anyway)",
+                    checkpoint.display(),
+                    file.display()
+                );
+            }
+            eprintln!(
+                "fmusyn: warning: {} changed since the checkpoint was written; resuming anyway (--force)",
+                file.display()
             );
         }
         s
     } else {
         Saved {
             problem_sha256: problem.sha256.clone(),
+            fmu_sha256: fmu_sha256.clone(),
             stage: 0,
             state: Checkpoint {
                 iteration: 0,
@@ -102,18 +130,9 @@ pub fn design(a: DesignArgs) -> Result<()> {
     };
     let lower: Vec<f64> = problem.space.vars.iter().map(|v| v.lower).collect();
     let upper: Vec<f64> = problem.space.vars.iter().map(|v| v.upper).collect();
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        // A second Ctrl-C ends the process at once.
-        let _ = ctrlc::set_handler(move || {
-            if stop.swap(true, Ordering::SeqCst) {
-                std::process::exit(130);
-            }
-        });
-    }
+    let stop = stop_flag();
     let started = Instant::now();
-    let threads = pool(a.threads)?;
+    let threads = thread_pool(a.threads)?;
     let stages = problem.options.stages.clone();
     let mut last = None;
     for (k, &stage) in stages.iter().enumerate().skip(saved.stage) {
@@ -258,8 +277,8 @@ pub fn design(a: DesignArgs) -> Result<()> {
 }
 
 /// Re-evaluates a design from scratch on the FMU and prints every constraint.
-pub fn check(problem: &Path, design: &Path, json: bool) -> Result<()> {
-    let problem = Problem::load(problem).map_err(|e| anyhow!(e))?;
+pub fn check(problem: &Path, design: &Path, bounds: &[(String, f64)], json: bool) -> Result<()> {
+    let problem = load(problem, bounds)?;
     let kappa = report::read_design(&problem, design).map_err(|e| anyhow!(e))?;
     let fmu = Fmu::open(&problem.fmu)?;
     let ev = Evaluator::new(&problem, &fmu).map_err(|e| anyhow!("{}: {e}", problem.path.display()))?;

@@ -16,6 +16,7 @@ mod optimizer;
 mod problem;
 pub mod report;
 mod space;
+mod sweep;
 mod tangent;
 
 pub use envelope::{Violation, signal_values};
@@ -25,4 +26,5 @@ pub use lti_evaluate::{LtiCurve, LtiValue};
 pub use optimizer::{Checkpoint, Outcome, Record, Status, Timing, optimize, progress};
 pub use problem::{Envelope, Metric, Objective, ObjectiveKind, Options, Problem, Scenario, SignalRef, Stage};
 pub use space::{DesignSpace, DesignVar, Gain, Target};
+pub use sweep::{Axis, Cell, Sweep};
 pub use tangent::{Row, Tangent, model_rows, model_value, solve};

@@ -6,6 +6,7 @@
 
 use super::lti_constraint::{AbscissaSpec, LtiConstraint, NormSpec};
 use super::space::DesignSpace;
+use super::sweep::{Sweep, SweepSpec};
 use crate::controller::{Controller, ControllerFile, one_line};
 use crate::signal::{Signal, SignalSpec};
 use crate::simulate::Setup;
@@ -39,6 +40,8 @@ pub struct ProblemFile {
     pub variance: Vec<NormSpec>,
     #[serde(default)]
     pub options: Options,
+    /// Designs over a grid of constraint bounds (`fmusyn sweep`).
+    pub sweep: Option<SweepSpec>,
 }
 
 /// `[objective]`: a functional of one signal of one scenario, or an FMU output at a
@@ -302,6 +305,8 @@ pub struct Problem {
     /// Start values of every plant variant (`"nominal"`: the plant's own).
     pub variants: BTreeMap<String, Vec<StartValue>>,
     pub options: Options,
+    /// The `[sweep]` section, if any.
+    pub sweep: Option<Sweep>,
 }
 
 /// Sorts `A2` before `A10`: the name with its trailing number as a number.
@@ -554,6 +559,7 @@ impl Problem {
                 return Err(format!("{} '{}': no plant variant '{v}'", k.kind.label(), k.name));
             }
         }
+        let sweep = file.sweep.as_ref().map(|s| Sweep::new(s, &lti)).transpose()?;
         Ok(Problem {
             path: path.to_path_buf(),
             fmu: base.join(&file.plant.fmu),
@@ -569,7 +575,21 @@ impl Problem {
             lti,
             variants,
             options: file.options,
+            sweep,
         })
+    }
+
+    /// Replaces the bound of the frequency-domain or stability constraint `name` (a
+    /// norm bound must be positive).
+    pub fn set_bound(&mut self, name: &str, value: f64) -> Result<(), String> {
+        let k = self.lti.iter_mut().find(|k| k.name == name).ok_or_else(|| {
+            format!("--bound: no [[abscissa]], [[hinf]], [[h2]] or [[variance]] named '{name}'")
+        })?;
+        if !value.is_finite() || (k.kind != super::LtiKind::Abscissa && value <= 0.0) {
+            return Err(format!("--bound: '{name}' cannot have the bound {value}"));
+        }
+        k.bound = value;
+        Ok(())
     }
 }
 

@@ -80,9 +80,20 @@ pub enum FmuError {
     },
 }
 
+/// The most characters of the FMU's log that an error message carries.
+const EXCERPT: usize = 300;
+
+/// The first line of the FMU's last log message, cut to [`EXCERPT`] characters.
 fn last_log(log: &[String]) -> String {
-    match log.last() {
-        Some(line) => format!(": {}", line.lines().next().unwrap_or_default()),
-        None => String::new(),
+    let Some(line) = log.last() else {
+        return String::new();
+    };
+    let first = line.lines().next().unwrap_or_default().trim();
+    let n = first.chars().count();
+    if n <= EXCERPT {
+        format!(": {first}")
+    } else {
+        let kept: String = first.chars().take(EXCERPT).collect();
+        format!(": {kept}... ({} more characters)", n - EXCERPT)
     }
 }
