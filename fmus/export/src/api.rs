@@ -16,14 +16,17 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 const INSTANCE_TAG: u64 = 0x464d_5553_594e_4931; // "FMUSYNI1"
 const STATE_TAG: u64 = 0x464d_5553_594e_5331; // "FMUSYNS1"
 
-/// What a `fmi2Component` points to.
+/// What a `fmi2Component` points to; `repr(C)` puts the tag first, so checking a foreign
+/// pointer reads its first 8 bytes only.
+#[repr(C)]
 struct Wrapper<M: Model> {
     tag: u64,
     guid: String,
     inst: Instance<M>,
 }
 
-/// What a `fmi2FMUstate` points to.
+/// What a `fmi2FMUstate` points to (tag first, as in [`Wrapper`]).
+#[repr(C)]
 struct StateBox<M> {
     tag: u64,
     snapshot: Snapshot<M>,

@@ -1,0 +1,582 @@
+//! Our plant FMUs under misuse: random call sequences through the raw FMI 2.0 C API, the
+//! way a careless or hostile importer makes them, each checked against an oracle of the
+//! standard's state machine (FMI 2.0, sections 3.2.3 and 4.2.4): calls in the wrong
+//! state, unknown value references, NaN and out-of-range values, zero, negative, NaN and
+//! huge communication steps, wrong communication points, FMU states set, serialized,
+//! corrupted and freed, several instances of both kinds at once, instances freed while
+//! others run, on every thread of the pool. Every call must return what the oracle says,
+//! every failure must be logged, and nothing may crash.
+//!
+//! `FMUSYN_MISUSE_SEQUENCES` sets the sequences per FMU (default 300); the same harness
+//! runs under valgrind with `scripts/misuse-valgrind.sh`.
+
+use fmusyn_export::ffi::{Boolean, CallbackFunctions, Component, FmiString, FmuState, Status};
+use orchestrator::fmu::{Fmu, ScalarVariable};
+use rayon::prelude::*;
+use std::ffi::{CStr, CString, c_char, c_int, c_void};
+use std::ptr::{null, null_mut};
+use std::sync::{Mutex, OnceLock};
+
+type Log = Mutex<Vec<(Status, String)>>;
+
+/// The fmi2 functions the harness calls.
+struct Api {
+    _lib: libloading::Library,
+    instantiate: unsafe extern "C" fn(
+        FmiString,
+        c_int,
+        FmiString,
+        FmiString,
+        *const CallbackFunctions,
+        Boolean,
+        Boolean,
+    ) -> Component,
+    free_instance: unsafe extern "C" fn(Component),
+    setup_experiment: unsafe extern "C" fn(Component, Boolean, f64, f64, Boolean, f64) -> Status,
+    enter_init: unsafe extern "C" fn(Component) -> Status,
+    exit_init: unsafe extern "C" fn(Component) -> Status,
+    terminate: unsafe extern "C" fn(Component) -> Status,
+    reset: unsafe extern "C" fn(Component) -> Status,
+    get_real: unsafe extern "C" fn(Component, *const u32, usize, *mut f64) -> Status,
+    set_real: unsafe extern "C" fn(Component, *const u32, usize, *const f64) -> Status,
+    do_step: unsafe extern "C" fn(Component, f64, f64, Boolean) -> Status,
+    cancel_step: unsafe extern "C" fn(Component) -> Status,
+    get_status: unsafe extern "C" fn(Component, c_int, *mut Status) -> Status,
+    get_state: unsafe extern "C" fn(Component, *mut FmuState) -> Status,
+    set_state: unsafe extern "C" fn(Component, FmuState) -> Status,
+    free_state: unsafe extern "C" fn(Component, *mut FmuState) -> Status,
+    state_size: unsafe extern "C" fn(Component, FmuState, *mut usize) -> Status,
+    serialize: unsafe extern "C" fn(Component, FmuState, *mut c_char, usize) -> Status,
+    deserialize: unsafe extern "C" fn(Component, *const c_char, usize, *mut FmuState) -> Status,
+    debug_logging: unsafe extern "C" fn(Component, Boolean, usize, *const FmiString) -> Status,
+}
+
+impl Api {
+    fn load(path: &std::path::Path) -> Api {
+        // SAFETY: our own plant library; its initializers have no preconditions.
+        let lib = unsafe { libloading::Library::new(path) }.expect("the plant library loads");
+        macro_rules! sym {
+            ($name:literal) => {
+                // SAFETY: the symbol has the fmi2 signature of the field it fills.
+                *unsafe { lib.get(concat!($name, "\0").as_bytes()) }.expect($name)
+            };
+        }
+        Api {
+            instantiate: sym!("fmi2Instantiate"),
+            free_instance: sym!("fmi2FreeInstance"),
+            setup_experiment: sym!("fmi2SetupExperiment"),
+            enter_init: sym!("fmi2EnterInitializationMode"),
+            exit_init: sym!("fmi2ExitInitializationMode"),
+            terminate: sym!("fmi2Terminate"),
+            reset: sym!("fmi2Reset"),
+            get_real: sym!("fmi2GetReal"),
+            set_real: sym!("fmi2SetReal"),
+            do_step: sym!("fmi2DoStep"),
+            cancel_step: sym!("fmi2CancelStep"),
+            get_status: sym!("fmi2GetStatus"),
+            get_state: sym!("fmi2GetFMUstate"),
+            set_state: sym!("fmi2SetFMUstate"),
+            free_state: sym!("fmi2FreeFMUstate"),
+            state_size: sym!("fmi2SerializedFMUstateSize"),
+            serialize: sym!("fmi2SerializeFMUstate"),
+            deserialize: sym!("fmi2DeSerializeFMUstate"),
+            debug_logging: sym!("fmi2SetDebugLogging"),
+            _lib: lib,
+        }
+    }
+}
+
+/// Non-variadic receiver: our FMUs pass the message with no varargs (a '%' is escaped),
+/// so this is ABI-compatible with the variadic `fmi2CallbackLogger`.
+unsafe extern "C" fn logger(
+    env: *mut c_void,
+    _name: FmiString,
+    status: Status,
+    _cat: FmiString,
+    msg: FmiString,
+) {
+    // SAFETY: `env` is the instance's `Log`, alive until after fmi2FreeInstance.
+    let log = unsafe { &*(env as *const Log) };
+    let text = unsafe { CStr::from_ptr(msg) }.to_string_lossy().into_owned();
+    log.lock().unwrap().push((status, text));
+}
+
+fn callbacks(log: &Log) -> CallbackFunctions {
+    type Variadic = unsafe extern "C" fn(*mut c_void, FmiString, Status, FmiString, FmiString, ...);
+    type Fixed = unsafe extern "C" fn(*mut c_void, FmiString, Status, FmiString, FmiString);
+    CallbackFunctions {
+        // SAFETY: see `logger`.
+        logger: Some(unsafe { std::mem::transmute::<Fixed, Variadic>(logger as Fixed) }),
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: log as *const Log as *mut c_void,
+    }
+}
+
+/// The oracle's state of an instance: Co-Simulation uses `StepComplete`, Model Exchange
+/// `EventMode` after initialization.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum State {
+    Instantiated,
+    Initialization,
+    StepComplete,
+    EventMode,
+    Terminated,
+    Error,
+}
+
+/// What a plant offers the harness.
+struct Plant {
+    name: &'static str,
+    api: Api,
+    guid: CString,
+    variables: Vec<ScalarVariable>,
+    internal_step: f64,
+    _dir: tempfile::TempDir,
+}
+
+/// A plant's library, loaded from its FMU once per process. It stays loaded until the
+/// process ends: unloading it would orphan the library's static tables, which a leak
+/// checker then reports.
+fn plant(name: &'static str) -> &'static Plant {
+    static LAUNCHER: OnceLock<Plant> = OnceLock::new();
+    static TRUSS: OnceLock<Plant> = OnceLock::new();
+    let cell = match name {
+        "Launcher" => &LAUNCHER,
+        "Truss" => &TRUSS,
+        _ => panic!("no plant {name}"),
+    };
+    cell.get_or_init(|| load_plant(name))
+}
+
+fn load_plant(name: &'static str) -> Plant {
+    let path = fmusyn_tests::fmu(name);
+    let fmu = Fmu::open(&path).unwrap();
+    let md = fmu.description();
+    let dir = tempfile::tempdir().unwrap();
+    let mut zip = zip::ZipArchive::new(std::fs::File::open(&path).unwrap()).unwrap();
+    let mut so = zip.by_name(&format!("binaries/linux64/{name}.so")).unwrap();
+    let lib = dir.path().join(format!("{name}.so"));
+    std::io::copy(&mut so, &mut std::fs::File::create(&lib).unwrap()).unwrap();
+    let internal_step = md.variable("internal_step").and_then(|v| v.start_real()).unwrap();
+    Plant {
+        name,
+        api: Api::load(&lib),
+        guid: CString::new(md.guid.clone()).unwrap(),
+        variables: md.variables.clone(),
+        internal_step,
+        _dir: dir,
+    }
+}
+
+/// One live instance and the oracle's view of it.
+struct Inst {
+    c: Component,
+    co_simulation: bool,
+    state: State,
+    time: f64,
+    log: Box<Log>,
+    /// FMU states with the oracle state and time they captured.
+    saved: Vec<(FmuState, State, f64)>,
+}
+
+/// What the oracle expects of a call.
+#[derive(Debug, PartialEq)]
+enum Expect {
+    Ok,
+    Error,
+    /// Ok, or Error with a log message containing this text (e.g. dynamics that blow up).
+    OkOr(&'static str),
+}
+
+struct Sequence<'p> {
+    p: &'p Plant,
+    rng: fastrand::Rng,
+    live: Vec<Inst>,
+    calls: usize,
+}
+
+impl<'p> Sequence<'p> {
+    fn instantiate(&mut self) {
+        let log = Box::new(Log::default());
+        let cb = callbacks(&log);
+        let co_simulation = self.rng.u8(0..4) != 0;
+        let name = CString::new(format!("misuse-{}", self.calls)).unwrap();
+        // SAFETY: valid strings and callbacks that outlive the instance.
+        let c = unsafe {
+            (self.p.api.instantiate)(
+                name.as_ptr(),
+                i32::from(co_simulation),
+                self.p.guid.as_ptr(),
+                null(),
+                &cb,
+                0,
+                1,
+            )
+        };
+        self.calls += 1;
+        assert!(!c.is_null(), "{}: fmi2Instantiate failed", self.p.name);
+        self.live.push(Inst {
+            c,
+            co_simulation,
+            state: State::Instantiated,
+            time: 0.0,
+            log,
+            saved: vec![],
+        });
+    }
+
+    fn free(&mut self, k: usize) {
+        let mut inst = self.live.swap_remove(k);
+        self.calls += 1 + inst.saved.len();
+        for (mut s, _, _) in std::mem::take(&mut inst.saved) {
+            // SAFETY: a state of this instance, freed once.
+            let status = unsafe { (self.p.api.free_state)(inst.c, &mut s) };
+            assert_eq!(status, Status::Ok, "{}: fmi2FreeFMUstate", self.p.name);
+        }
+        // SAFETY: a live instance, freed once; its log outlives the call.
+        unsafe { (self.p.api.free_instance)(inst.c) };
+    }
+
+    /// A value reference of `causality` (or an unknown one for `None`).
+    fn variable(&mut self, causality: Option<&str>) -> Option<&'p ScalarVariable> {
+        let vars: Vec<&ScalarVariable> = self
+            .p
+            .variables
+            .iter()
+            .filter(|v| Some(v.causality.as_str()) == causality && v.name != "internal_step")
+            .collect();
+        if vars.is_empty() {
+            None
+        } else {
+            Some(vars[self.rng.usize(0..vars.len())])
+        }
+    }
+
+    /// One random call on instance `k`: what was called, what the oracle expects, the
+    /// status and the oracle state on success.
+    fn call(&mut self, k: usize) -> (String, Expect, Status, State) {
+        let api = &self.p.api;
+        let (state, time, cs, c) = {
+            let i = &self.live[k];
+            (i.state, i.time, i.co_simulation, i.c)
+        };
+        let init_states = matches!(state, State::Instantiated | State::Initialization);
+        let after_init = matches!(
+            state,
+            State::Initialization | State::StepComplete | State::EventMode | State::Terminated | State::Error
+        );
+        let running = if cs { State::StepComplete } else { State::EventMode };
+        let expect = |allowed: bool, valid: bool| {
+            if allowed && valid {
+                Expect::Ok
+            } else {
+                Expect::Error
+            }
+        };
+        // SAFETY (every call below): `c` is live and every pointer is valid for its count.
+        match self.rng.u8(0..16) {
+            0 => {
+                let s = unsafe { (api.setup_experiment)(c, 0, 0.0, 0.0, 0, 0.0) };
+                (
+                    "SetupExperiment".into(),
+                    expect(state == State::Instantiated, true),
+                    s,
+                    state,
+                )
+            }
+            1 => {
+                let s = unsafe { (api.enter_init)(c) };
+                let e = expect(state == State::Instantiated, true);
+                ("EnterInitializationMode".into(), e, s, State::Initialization)
+            }
+            2 => {
+                let s = unsafe { (api.exit_init)(c) };
+                (
+                    "ExitInitializationMode".into(),
+                    expect(state == State::Initialization, true),
+                    s,
+                    running,
+                )
+            }
+            3 | 4 => {
+                let h = match self.rng.u8(0..10) {
+                    0 => 0.0,
+                    1 => -0.01,
+                    2 => f64::NAN,
+                    3 => f64::INFINITY,
+                    4 => 1e300,
+                    5 => self.p.internal_step * 2e6,
+                    _ => [0.001, 0.01, 0.1, 0.37][self.rng.usize(0..4)],
+                };
+                let wrong_time = self.rng.u8(0..8) == 0;
+                let t = if wrong_time { time + 1.0 } else { time };
+                let s = unsafe { (api.do_step)(c, t, h, 1) };
+                let valid = !wrong_time && h >= 0.0 && h.is_finite() && h / self.p.internal_step <= 1e6;
+                let e = match expect(cs && state == State::StepComplete, valid) {
+                    Expect::Ok => Expect::OkOr("became"),
+                    e => e,
+                };
+                self.live[k].time = if s == Status::Ok { time + h } else { time };
+                (format!("DoStep(t = {t}, h = {h})"), e, s, state)
+            }
+            5 | 6 => {
+                let (vr, known) = match self.rng.u8(0..4) {
+                    0 => (1_000_000, false),
+                    _ => {
+                        let v = &self.p.variables[self.rng.usize(0..self.p.variables.len())];
+                        (v.value_reference, true)
+                    }
+                };
+                let mut out = 0.0;
+                let s = unsafe { (api.get_real)(c, &vr, 1, &mut out) };
+                (format!("GetReal(vr {vr})"), expect(after_init, known), s, state)
+            }
+            7 | 8 => {
+                let causality = ["input", "parameter", "output", "unknown"][self.rng.usize(0..4)];
+                let var = self.variable(Some(causality));
+                let value = match self.rng.u8(0..6) {
+                    0 => f64::NAN,
+                    1 => var.and_then(|v| v.min).map_or(-1.0, |m| m - 1.0),
+                    _ => var.and_then(|v| v.start_real()).unwrap_or(0.0) * (0.9 + 0.2 * self.rng.f64()),
+                };
+                let vr = var.map_or(1_000_000, |v| v.value_reference);
+                let s = unsafe { (api.set_real)(c, &vr, 1, &value) };
+                let settable = match var {
+                    None => false,
+                    Some(v) if v.causality == "input" => matches!(
+                        state,
+                        State::Instantiated | State::Initialization | State::StepComplete | State::EventMode
+                    ),
+                    Some(v) if v.causality == "parameter" && v.variability == "tunable" => matches!(
+                        state,
+                        State::Instantiated | State::Initialization | State::StepComplete | State::EventMode
+                    ),
+                    Some(v) if v.causality == "parameter" => init_states,
+                    Some(_) => false,
+                };
+                let in_range = !value.is_nan()
+                    && var.is_some_and(|v| {
+                        v.min.is_none_or(|m| value >= m) && v.max.is_none_or(|m| value <= m)
+                    });
+                let what = format!("SetReal({} = {value})", var.map_or("unknown", |v| &v.name));
+                (what, expect(settable, in_range), s, state)
+            }
+            9 => {
+                let s = unsafe { (api.terminate)(c) };
+                (
+                    "Terminate".into(),
+                    expect(state == running, true),
+                    s,
+                    State::Terminated,
+                )
+            }
+            10 => {
+                let s = unsafe { (api.reset)(c) };
+                self.live[k].time = if s == Status::Ok { 0.0 } else { time };
+                ("Reset".into(), Expect::Ok, s, State::Instantiated)
+            }
+            11 => {
+                let mut fs: FmuState = null_mut();
+                let s = unsafe { (api.get_state)(c, &mut fs) };
+                if s == Status::Ok {
+                    self.live[k].saved.push((fs, state, time));
+                }
+                ("GetFMUstate".into(), Expect::Ok, s, state)
+            }
+            12 if !self.live[k].saved.is_empty() => {
+                let j = self.rng.usize(0..self.live[k].saved.len());
+                let (fs, to, at) = self.live[k].saved[j];
+                if self.rng.bool() {
+                    let s = unsafe { (api.set_state)(c, fs) };
+                    self.live[k].time = if s == Status::Ok { at } else { time };
+                    ("SetFMUstate".into(), Expect::Ok, s, to)
+                } else {
+                    let (mut fs, _, _) = self.live[k].saved.swap_remove(j);
+                    let s = unsafe { (api.free_state)(c, &mut fs) };
+                    ("FreeFMUstate".into(), Expect::Ok, s, state)
+                }
+            }
+            12 => {
+                // Garbage bytes where a serialized state belongs.
+                let bytes: Vec<c_char> = (0..self.rng.usize(0..64)).map(|_| self.rng.i8(..)).collect();
+                let mut fs: FmuState = null_mut();
+                let s = unsafe { (api.deserialize)(c, bytes.as_ptr(), bytes.len(), &mut fs) };
+                ("DeSerializeFMUstate(garbage)".into(), Expect::Error, s, state)
+            }
+            13 if !self.live[k].saved.is_empty() => {
+                // Serialize a saved state and read it back as a new one.
+                let (fs, to, at) = self.live[k].saved[self.rng.usize(0..self.live[k].saved.len())];
+                let mut n = 0usize;
+                let s = unsafe { (api.state_size)(c, fs, &mut n) };
+                assert_eq!(s, Status::Ok, "{}: fmi2SerializedFMUstateSize", self.p.name);
+                let mut bytes = vec![0 as c_char; n];
+                let s = unsafe { (api.serialize)(c, fs, bytes.as_mut_ptr(), n) };
+                assert_eq!(s, Status::Ok, "{}: fmi2SerializeFMUstate", self.p.name);
+                let cut = self.rng.bool();
+                let len = if cut { n / 2 } else { n };
+                let mut back: FmuState = null_mut();
+                let s = unsafe { (api.deserialize)(c, bytes.as_ptr(), len, &mut back) };
+                if s == Status::Ok {
+                    self.live[k].saved.push((back, to, at));
+                }
+                self.calls += 2;
+                let e = if cut { Expect::Error } else { Expect::Ok };
+                (format!("DeSerializeFMUstate({len} of {n} bytes)"), e, s, state)
+            }
+            13 => {
+                let mut st = Status::Ok;
+                let s = unsafe { (api.get_status)(c, 0, &mut st) };
+                let allowed = cs && matches!(state, State::StepComplete | State::Terminated);
+                (
+                    "GetStatus(fmi2DoStepStatus)".into(),
+                    expect(allowed, true),
+                    s,
+                    state,
+                )
+            }
+            14 => {
+                let s = unsafe { (api.cancel_step)(c) };
+                ("CancelStep".into(), Expect::Error, s, state)
+            }
+            _ => {
+                let unknown = CString::new("noSuchCategory").unwrap();
+                let (n, cats, valid, what) = match self.rng.u8(0..3) {
+                    0 => (0, null(), true, "none"),
+                    1 => (1, null(), false, "null categories"),
+                    _ => (
+                        1,
+                        &unknown.as_ptr() as *const FmiString,
+                        false,
+                        "unknown category",
+                    ),
+                };
+                let s = unsafe { (api.debug_logging)(c, 1, n, cats) };
+                (format!("SetDebugLogging({what})"), expect(true, valid), s, state)
+            }
+        }
+    }
+
+    fn run(&mut self, steps: usize) {
+        self.instantiate();
+        for _ in 0..steps {
+            match self.rng.u8(0..40) {
+                0 if self.live.len() < 4 => self.instantiate(),
+                1 if self.live.len() > 1 => {
+                    let k = self.rng.usize(0..self.live.len());
+                    self.free(k);
+                }
+                _ => {
+                    let k = self.rng.usize(0..self.live.len());
+                    let before = self.live[k].log.lock().unwrap().len();
+                    let (what, expect, status, next) = self.call(k);
+                    self.calls += 1;
+                    let inst = &mut self.live[k];
+                    let log = inst.log.lock().unwrap();
+                    let new: Vec<&(Status, String)> = log[before..].iter().collect();
+                    let context = || {
+                        format!(
+                            "{}: {what} on a {} instance in state {:?}: {status:?}, expected {expect:?}; log {new:?}",
+                            self.p.name,
+                            if inst.co_simulation { "CS" } else { "ME" },
+                            inst.state
+                        )
+                    };
+                    let ok = match (&expect, status) {
+                        (Expect::Ok | Expect::OkOr(_), Status::Ok) => true,
+                        (Expect::Error, Status::Error) => true,
+                        (Expect::OkOr(why), Status::Error) => new.iter().any(|(_, m)| m.contains(why)),
+                        _ => false,
+                    };
+                    assert!(ok, "{}", context());
+                    if status != Status::Ok {
+                        assert!(new.iter().any(|(s, _)| *s == status), "not logged: {}", context());
+                    }
+                    drop(log);
+                    inst.state = if status == Status::Ok { next } else { State::Error };
+                }
+            }
+        }
+        while !self.live.is_empty() {
+            self.free(self.live.len() - 1);
+        }
+    }
+}
+
+#[test]
+fn random_call_sequences_get_the_standard_answers_and_never_crash() {
+    let sequences: u64 = std::env::var("FMUSYN_MISUSE_SEQUENCES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(300);
+    for name in ["Launcher", "Truss"] {
+        let p = plant(name);
+        let calls: usize = (0..sequences)
+            .into_par_iter()
+            .map(|seed| {
+                let mut s = Sequence {
+                    p,
+                    rng: fastrand::Rng::with_seed(seed),
+                    live: vec![],
+                    calls: 0,
+                };
+                s.run(80);
+                s.calls
+            })
+            .sum();
+        eprintln!("{name}: {sequences} call sequences, {calls} calls, every answer as the oracle says");
+    }
+}
+
+#[test]
+fn null_pointers_and_foreign_pointers_are_refused_without_a_crash() {
+    let p = plant("Truss");
+    let api = &p.api;
+    let log = Log::default();
+    let cb = callbacks(&log);
+    let name = CString::new("nulls").unwrap();
+    unsafe {
+        // A null component is refused by every function; freeing it is a no-op.
+        (api.free_instance)(null_mut());
+        assert_eq!((api.enter_init)(null_mut()), Status::Error);
+        assert_eq!((api.do_step)(null_mut(), 0.0, 0.1, 1), Status::Error);
+        assert_eq!((api.get_real)(null_mut(), null(), 0, null_mut()), Status::Error);
+        // Missing or wrong GUID, unknown fmuType: no instance.
+        assert!((api.instantiate)(name.as_ptr(), 1, null(), null(), &cb, 0, 1).is_null());
+        let wrong = CString::new("{00000000-0000-0000-0000-000000000000}").unwrap();
+        assert!((api.instantiate)(name.as_ptr(), 1, wrong.as_ptr(), null(), &cb, 0, 1).is_null());
+        assert!((api.instantiate)(name.as_ptr(), 9, p.guid.as_ptr(), null(), &cb, 0, 1).is_null());
+        // No callbacks at all still gives a working (silent) instance.
+        let quiet = (api.instantiate)(name.as_ptr(), 1, p.guid.as_ptr(), null(), null(), 0, 1);
+        assert!(!quiet.is_null());
+        assert_eq!((api.enter_init)(quiet), Status::Ok);
+        (api.free_instance)(quiet);
+        let c = (api.instantiate)(name.as_ptr(), 1, p.guid.as_ptr(), null(), &cb, 0, 1);
+        assert!(!c.is_null());
+        assert_eq!((api.enter_init)(c), Status::Ok);
+        assert_eq!((api.exit_init)(c), Status::Ok);
+        // Zero values with null arrays are fine; a null array with values is an error.
+        assert_eq!((api.get_real)(c, null(), 0, null_mut()), Status::Ok);
+        let vr = 0u32;
+        assert_eq!((api.get_real)(c, &vr, 1, null_mut()), Status::Error);
+        assert_eq!((api.reset)(c), Status::Ok);
+        assert_eq!((api.get_state)(c, null_mut()), Status::Error);
+        assert_eq!((api.set_state)(c, null_mut()), Status::Error);
+        // A pointer to memory that is not one of our states.
+        let mut fake = [0u64; 8];
+        // (Our handles start with their tag, so the FMU reads the first 8 bytes only.)
+        assert_eq!((api.set_state)(c, fake.as_mut_ptr().cast()), Status::Error);
+        let mut n = 0usize;
+        assert_eq!(
+            (api.state_size)(c, fake.as_mut_ptr().cast(), &mut n),
+            Status::Error
+        );
+        // Freeing a null state is ignored, as the standard says.
+        let mut none: FmuState = null_mut();
+        assert_eq!((api.free_state)(c, &mut none), Status::Ok);
+        (api.free_instance)(c);
+    }
+    let messages = log.lock().unwrap();
+    assert!(messages.iter().any(|(_, m)| m.contains("null")), "{messages:?}");
+}
