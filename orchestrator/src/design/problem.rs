@@ -328,7 +328,13 @@ impl Problem {
     /// Reads and validates `path`. Errors start with the file name.
     pub fn load(path: &Path) -> Result<Problem, String> {
         let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        Self::parse(path, &text).map_err(|e| format!("{}: {e}", path.display()))
+        Self::from_text(path, &text)
+    }
+
+    /// Validates `text` as the content of `path` (relative paths in it are taken from
+    /// `path`'s folder). Errors start with the file name.
+    pub fn from_text(path: &Path, text: &str) -> Result<Problem, String> {
+        Self::parse(path, text).map_err(|e| format!("{}: {e}", path.display()))
     }
 
     fn parse(path: &Path, text: &str) -> Result<Problem, String> {
