@@ -70,19 +70,15 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Nonsmooth multi-scenario design of the controller gains (problem file in TOML).
+    /// Nonsmooth multi-scenario design of the controller gains and FMU parameters (problem file in TOML).
     Design {
         /// Problem file.
         problem: PathBuf,
         /// Output directory: result.json, history.csv, plots, checkpoint.json.
         #[arg(long, default_value = "design-out")]
         out: PathBuf,
-        /// Worker threads for the simulations (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// No progress bar and no summary.
-        #[arg(long)]
-        quiet: bool,
+        #[command(flatten)]
+        run: RunArgs,
         /// Print result.json to stdout instead of the summary.
         #[arg(long)]
         json: bool,
@@ -92,9 +88,6 @@ enum Command {
         /// With --resume: continue even if the problem file or the FMU changed since.
         #[arg(long, requires = "resume")]
         force: bool,
-        /// Override options.max_iterations.
-        #[arg(long)]
-        max_iterations: Option<usize>,
         /// Replace the bound of a frequency-domain or stability constraint.
         #[arg(long = "bound", value_name = "NAME=VALUE", value_parser = parse_bound)]
         bounds: Vec<(String, f64)>,
@@ -107,18 +100,11 @@ enum Command {
         /// Output directory: sweep.json, sweep.csv, sweep.md, sweep.svg, cell-NN/.
         #[arg(long, default_value = "sweep-out")]
         out: PathBuf,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// No progress bar and no table.
-        #[arg(long)]
-        quiet: bool,
+        #[command(flatten)]
+        run: RunArgs,
         /// Keep the designs an earlier sweep of the same problem file finished in --out.
         #[arg(long)]
         resume: bool,
-        /// Override options.max_iterations.
-        #[arg(long)]
-        max_iterations: Option<usize>,
     },
     /// Re-evaluate a design from scratch and print every constraint.
     Check {
@@ -152,6 +138,20 @@ enum Command {
         #[arg(long, default_value = "")]
         y_label: String,
     },
+}
+
+/// Options of the commands that run the design loop.
+#[derive(clap::Args)]
+struct RunArgs {
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// No progress bar and no summary.
+    #[arg(long)]
+    quiet: bool,
+    /// Override options.max_iterations.
+    #[arg(long)]
+    max_iterations: Option<usize>,
 }
 
 #[derive(clap::Args)]
@@ -247,38 +247,34 @@ fn dispatch(command: Command) -> Result<()> {
         Command::Design {
             problem,
             out,
-            threads,
-            quiet,
+            run,
             json,
             resume,
-            max_iterations,
             bounds,
             force,
         } => cli::design::design(cli::design::DesignArgs {
             problem: &problem,
             out: &out,
-            threads,
-            quiet,
+            threads: run.threads,
+            quiet: run.quiet,
             json,
             resume,
-            max_iterations,
+            max_iterations: run.max_iterations,
             bounds: &bounds,
             force,
         }),
         Command::Sweep {
             problem,
             out,
-            threads,
-            quiet,
+            run,
             resume,
-            max_iterations,
         } => cli::sweep::sweep(cli::sweep::SweepArgs {
             problem: &problem,
             out: &out,
-            threads,
-            quiet,
+            threads: run.threads,
+            quiet: run.quiet,
             resume,
-            max_iterations,
+            max_iterations: run.max_iterations,
         }),
         Command::Check {
             problem,
