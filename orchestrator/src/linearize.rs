@@ -11,7 +11,7 @@ use crate::variables::real_vrs;
 use nalgebra::{DMatrix, DVector};
 
 /// `x' = A dx + B du`, `dy = C dx + D du` around `(x0, u0)`.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Linearization {
     pub states: Vec<String>,
     pub inputs: Vec<String>,

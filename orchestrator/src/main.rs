@@ -78,7 +78,7 @@ enum Command {
         #[arg(long, default_value = "design-out")]
         out: PathBuf,
         #[command(flatten)]
-        run: RunArgs,
+        run: cli::RunArgs,
         /// Print result.json to stdout instead of the summary.
         #[arg(long)]
         json: bool,
@@ -101,7 +101,7 @@ enum Command {
         #[arg(long, default_value = "sweep-out")]
         out: PathBuf,
         #[command(flatten)]
-        run: RunArgs,
+        run: cli::RunArgs,
         /// Keep the designs an earlier sweep of the same problem file finished in --out.
         #[arg(long)]
         resume: bool,
@@ -119,7 +119,12 @@ enum Command {
         /// Print JSON.
         #[arg(long)]
         json: bool,
+        #[command(flatten)]
+        isolation: cli::IsolationArgs,
     },
+    /// Serves an isolated design run's FMU calls on stdin and stdout (started by --isolated).
+    #[command(hide = true)]
+    Worker,
     /// Plot columns of result CSV files, one panel per file, into an SVG.
     Plot {
         /// CSV files written by `fmusyn simulate`.
@@ -141,19 +146,6 @@ enum Command {
 }
 
 /// Options of the commands that run the design loop.
-#[derive(clap::Args)]
-struct RunArgs {
-    /// Worker threads (default: all cores).
-    #[arg(long)]
-    threads: Option<usize>,
-    /// No progress bar and no summary.
-    #[arg(long)]
-    quiet: bool,
-    /// Override options.max_iterations.
-    #[arg(long)]
-    max_iterations: Option<usize>,
-}
-
 #[derive(clap::Args)]
 struct ExperimentArgs {
     /// Start time, s.
@@ -255,11 +247,9 @@ fn dispatch(command: Command) -> Result<()> {
         } => cli::design::design(cli::design::DesignArgs {
             problem: &problem,
             out: &out,
-            threads: run.threads,
-            quiet: run.quiet,
+            run: &run,
             json,
             resume,
-            max_iterations: run.max_iterations,
             bounds: &bounds,
             force,
         }),
@@ -271,17 +261,17 @@ fn dispatch(command: Command) -> Result<()> {
         } => cli::sweep::sweep(cli::sweep::SweepArgs {
             problem: &problem,
             out: &out,
-            threads: run.threads,
-            quiet: run.quiet,
+            run: &run,
             resume,
-            max_iterations: run.max_iterations,
         }),
         Command::Check {
             problem,
             design,
             bounds,
             json,
-        } => cli::design::check(&problem, &design, &bounds, json),
+            isolation,
+        } => cli::design::check(&problem, &design, &bounds, json, &isolation),
+        Command::Worker => orchestrator::design::serve_stdio().map_err(|e| anyhow!(e)),
         Command::Linearize {
             fmu,
             start_values,

@@ -4,7 +4,7 @@
 use std::path::Path;
 
 /// Named columns sampled at increasing times, stored row by row.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Trajectory {
     /// Column names, `time` excluded.
     pub names: Vec<String>,

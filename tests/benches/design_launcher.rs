@@ -100,13 +100,7 @@ fn run(p: &Problem, fmu: &Fmu, linear: bool, from: &[f64], threads: usize) -> (O
     .unwrap();
     let lower: Vec<f64> = p.space.vars.iter().map(|v| v.lower).collect();
     let upper: Vec<f64> = p.space.vars.iter().map(|v| v.upper).collect();
-    let start = Checkpoint {
-        iteration: 0,
-        kappa: from.to_vec(),
-        delta: p.options.delta,
-        history: vec![],
-        metric: vec![],
-    };
+    let start = Checkpoint::start(from.to_vec(), p.options.delta);
     let stop = AtomicBool::new(false);
     let outcome = pool
         .install(|| optimize(&ev, from, start, &lower, &upper, &p.options, &stop, |_, _, _| {}))

@@ -7,11 +7,14 @@
  *   FAIL_DOSTEP   fmi2DoStep returns fmi2Error from t >= 0.5 on
  *   NAN_OUTPUT    y is NaN from t >= 0.5 on
  *   OMIT_SYMBOL   fmi2GetRealStatus is not exported
+ *   CRASH_ABOVE=v fmi2DoStep writes through a null pointer (SIGSEGV) when u > v
+ *   HANG_ABOVE=v  fmi2DoStep never returns when u > v
  */
 #include <math.h>
 #include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 typedef void *fmi2Component;
 typedef void *fmi2ComponentEnvironment;
@@ -145,6 +148,16 @@ EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolea
         m->cb.logger(m->cb.componentEnvironment, m->name, DOSTEP_STATUS, "logStatusError", "step refused at t = %g", t);
         return DOSTEP_STATUS;
     }
+#endif
+#ifdef CRASH_ABOVE
+    if (m->v[0] > CRASH_ABOVE) {
+        static int *volatile nowhere = NULL;
+        *nowhere = 1;
+    }
+#endif
+#ifdef HANG_ABOVE
+    if (m->v[0] > HANG_ABOVE)
+        for (;;) sleep(1);
 #endif
 #ifdef HUGE_LOG
     /* Every step logs a message of 50 million characters, and the step from t = 0.5 fails. */

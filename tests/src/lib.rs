@@ -127,6 +127,52 @@ pub fn lag_fmu(defines: &[&str]) -> (TempDir, PathBuf) {
     (dir, fmu)
 }
 
+/// A PI design problem on the C test FMU (`Lag.fmu` beside it): step tracking with an
+/// overshoot and a settling envelope, and a hard bound on the control.
+pub const LAG_PI_PROBLEM: &str = r#"
+[plant]
+fmu = "Lag.fmu"
+
+[controller]
+controls = ["u"]
+regulated = ["y"]
+measured = ["y"]
+ki = [[0.5]]
+kx = [[0.0]]
+bounds = { "ki[1,1]" = [0.0, 20.0], "kx[1,1]" = [-5.0, 5.0] }
+
+[[scenario]]
+name = "step"
+stop_time = 4.0
+step = 0.01
+references = { y = { kind = "step", amplitude = 1.0 } }
+
+[[scenario.envelope]]
+signal = "y"
+upper = [[0.0, 1.05]]
+lower = [[1.0, 0.9], [2.0, 0.98]]
+
+[[scenario.envelope]]
+signal = "u"
+hard = true
+upper = [[0.0, 3.0]]
+lower = [[0.0, -3.0]]
+"#;
+
+/// The bundled truss problem `models/truss/problems/<name>`, pointed at the FMU the tests
+/// built, written into `dir`.
+pub fn truss_problem(dir: &Path, name: &str) -> PathBuf {
+    let text = std::fs::read_to_string(workspace().join("models/truss/problems").join(name))
+        .expect("the bundled truss problem")
+        .replace(
+            "../../../target/fmu/Truss.fmu",
+            fmu("Truss").to_str().expect("UTF-8 path"),
+        );
+    let path = dir.join(name);
+    std::fs::write(&path, text).expect("write the problem");
+    path
+}
+
 /// The bundled launcher design problem, pointed at the FMU the tests built, written into
 /// `dir`.
 pub fn launcher_problem(dir: &Path) -> PathBuf {

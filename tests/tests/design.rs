@@ -2,40 +2,10 @@
 //! 002 from its documented start, finite-difference sensitivities against an accurate
 //! reference, determinism across thread counts, and resuming a checkpointed run.
 
-use fmusyn_tests::{fmusyn, fmusyn_ok as ok, lag_fmu, launcher_problem, workspace};
+use fmusyn_tests::{LAG_PI_PROBLEM as PI, fmusyn, fmusyn_ok as ok, lag_fmu, launcher_problem, workspace};
 use orchestrator::design::{Evaluator, Problem, SignalRef};
 use orchestrator::fmu::Fmu;
 use std::path::Path;
-
-const PI: &str = r#"
-[plant]
-fmu = "Lag.fmu"
-
-[controller]
-controls = ["u"]
-regulated = ["y"]
-measured = ["y"]
-ki = [[0.5]]
-kx = [[0.0]]
-bounds = { "ki[1,1]" = [0.0, 20.0], "kx[1,1]" = [-5.0, 5.0] }
-
-[[scenario]]
-name = "step"
-stop_time = 4.0
-step = 0.01
-references = { y = { kind = "step", amplitude = 1.0 } }
-
-[[scenario.envelope]]
-signal = "y"
-upper = [[0.0, 1.05]]
-lower = [[1.0, 0.9], [2.0, 0.98]]
-
-[[scenario.envelope]]
-signal = "u"
-hard = true
-upper = [[0.0, 3.0]]
-lower = [[0.0, -3.0]]
-"#;
 
 fn json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()

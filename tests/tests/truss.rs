@@ -2,7 +2,7 @@
 //! unit white-noise disturbances at node 1, through the FMU's linearization and the
 //! design loop's variance computation.
 
-use fmusyn_tests::fmu;
+use fmusyn_tests::{fmu, truss_problem};
 use orchestrator::design::{Evaluator, Problem};
 use orchestrator::fmu::Fmu;
 
@@ -66,20 +66,10 @@ fn open_loop_output_response_reproduces_the_seed() {
     }
 }
 
-/// The bundled H = G^T problem, pointed at the FMU the tests built.
-fn gt_problem(dir: &std::path::Path) -> std::path::PathBuf {
-    let text = std::fs::read_to_string(fmusyn_tests::workspace().join("models/truss/problems/gt.toml"))
-        .unwrap()
-        .replace("../../../target/fmu/Truss.fmu", fmu("Truss").to_str().unwrap());
-    let path = dir.join("gt.toml");
-    std::fs::write(&path, text).unwrap();
-    path
-}
-
 #[test]
 fn gradients_with_respect_to_the_areas() {
     let dir = tempfile::tempdir().unwrap();
-    let problem = Problem::load(&gt_problem(dir.path())).unwrap();
+    let problem = Problem::load(&truss_problem(dir.path(), "gt.toml")).unwrap();
     let fmu = Fmu::open(&problem.fmu).unwrap();
     let ev = Evaluator::new(&problem, &fmu).unwrap();
     let kappa = problem.space.get(&problem.controller);
@@ -152,7 +142,7 @@ fn truss_lengths() -> Vec<f64> {
 #[test]
 fn a_short_structural_design_run_lowers_the_weight_and_meets_every_constraint() {
     let dir = tempfile::tempdir().unwrap();
-    let p = gt_problem(dir.path());
+    let p = truss_problem(dir.path(), "gt.toml");
     fmusyn_tests::fmusyn_ok(
         dir.path(),
         &[
@@ -184,7 +174,7 @@ fn a_short_structural_design_run_lowers_the_weight_and_meets_every_constraint() 
 
 /// `gt.toml` with its `[sweep]` replaced by `sweep`.
 fn gt_sweep(dir: &std::path::Path, sweep: &str) -> std::path::PathBuf {
-    let path = gt_problem(dir);
+    let path = truss_problem(dir, "gt.toml");
     let text = std::fs::read_to_string(&path).unwrap();
     let base = &text[..text.find("[sweep]").expect("gt.toml has a [sweep]")];
     std::fs::write(&path, format!("{base}{sweep}")).unwrap();
@@ -271,8 +261,9 @@ fn a_sweep_designs_every_cell_from_every_start_and_rechecks_the_best() {
     assert!(svg.contains("seed"));
     let csv = std::fs::read_to_string(dir.path().join("out/sweep.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 4);
-    // One thread gives the same designs bit for bit; --resume keeps the finished ones.
-    let serial = sweep("serial", &["--threads", "1"]);
+    // One thread with the FMU in worker processes gives the same designs bit for bit;
+    // --resume keeps the finished ones.
+    let serial = sweep("serial", &["--threads", "1", "--isolated"]);
     let objectives = |s: &serde_json::Value| -> Vec<f64> {
         s["cells"]
             .as_array()
@@ -346,7 +337,7 @@ fn bad_sweeps_get_one_line_errors() {
 #[test]
 fn a_run_killed_mid_iteration_resumes_to_the_uninterrupted_design() {
     let dir = tempfile::tempdir().unwrap();
-    let p = gt_problem(dir.path());
+    let p = truss_problem(dir.path(), "gt.toml");
     let p = p.to_str().unwrap();
     let run = |out: &str, extra: &[&str]| {
         let mut args = vec!["design", p, "--out", out, "--max-iterations", "150", "--quiet"];

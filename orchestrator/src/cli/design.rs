@@ -1,9 +1,11 @@
 //! `fmusyn design` and `fmusyn check`.
 
-use super::{stop_flag, thread_pool};
+use super::{IsolationArgs, RunArgs, stop_flag, thread_pool};
 use anyhow::{Result, anyhow, bail};
 use indicatif::{ProgressBar, ProgressStyle};
-use orchestrator::design::{Checkpoint, Evaluator, Problem, Record, Stage, Status, optimize, report};
+use orchestrator::design::{
+    Checkpoint, Evaluator, Problem, Record, Stage, Status, TrialFailure, optimize, report,
+};
 use orchestrator::fmu::Fmu;
 use serde_json::json;
 use std::path::Path;
@@ -13,11 +15,9 @@ use std::time::Instant;
 pub struct DesignArgs<'a> {
     pub problem: &'a Path,
     pub out: &'a Path,
-    pub threads: Option<usize>,
-    pub quiet: bool,
+    pub run: &'a RunArgs,
     pub json: bool,
     pub resume: bool,
-    pub max_iterations: Option<usize>,
     /// Constraint bounds replaced, by name.
     pub bounds: &'a [(String, f64)],
     /// Resume even if the problem file or the FMU changed since the checkpoint.
@@ -63,6 +63,24 @@ fn stage_name(s: Stage) -> &'static str {
     }
 }
 
+/// Prints a line on stderr above the progress bar (which draws nothing, and prints
+/// nothing, when stderr is not a terminal).
+fn say(bar: &ProgressBar, line: &str) {
+    if bar.is_hidden() {
+        eprintln!("{line}");
+    } else {
+        bar.println(line);
+    }
+}
+
+/// The log line of a failed line-search trial.
+fn failure_line(f: &TrialFailure) -> String {
+    format!(
+        "fmusyn: iteration {}: the trial at step {:.3e} failed, backtracking: {}",
+        f.iteration, f.xi, f.error
+    )
+}
+
 /// The frequency-domain plots' data at the start and at the result.
 fn curve_pairs(ev: &Evaluator, initial: &[f64], best: &[f64]) -> Result<Vec<report::CurvePair>, String> {
     Ok(ev
@@ -81,7 +99,7 @@ fn curve_pairs(ev: &Evaluator, initial: &[f64], best: &[f64]) -> Result<Vec<repo
 /// Runs the design stages and writes the report into `out`.
 pub fn design(a: DesignArgs) -> Result<()> {
     let mut problem = load(a.problem, a.bounds)?;
-    if let Some(n) = a.max_iterations {
+    if let Some(n) = a.run.max_iterations {
         problem.options.max_iterations = n;
     }
     let fmu = Fmu::open(&problem.fmu)?;
@@ -117,13 +135,7 @@ pub fn design(a: DesignArgs) -> Result<()> {
             problem_sha256: problem.sha256.clone(),
             fmu_sha256: fmu_sha256.clone(),
             stage: 0,
-            state: Checkpoint {
-                iteration: 0,
-                kappa: kappa0.clone(),
-                delta: problem.options.delta,
-                history: vec![],
-                metric: vec![],
-            },
+            state: Checkpoint::start(kappa0.clone(), problem.options.delta),
             finished: vec![],
             stages: vec![],
         }
@@ -132,17 +144,19 @@ pub fn design(a: DesignArgs) -> Result<()> {
     let upper: Vec<f64> = problem.space.vars.iter().map(|v| v.upper).collect();
     let stop = stop_flag();
     let started = Instant::now();
-    let threads = thread_pool(a.threads)?;
+    let threads = thread_pool(a.run.threads)?;
     let stages = problem.options.stages.clone();
     let mut last = None;
     for (k, &stage) in stages.iter().enumerate().skip(saved.stage) {
         let t0 = Instant::now();
-        let ev = match stage {
-            Stage::Linear => Evaluator::linear(&problem, &fmu),
-            Stage::Nonlinear => Evaluator::new(&problem, &fmu),
-        }
+        let ev = Evaluator::build(
+            &problem,
+            &fmu,
+            stage == Stage::Linear,
+            a.run.isolation.isolation()?,
+        )
         .map_err(at)?;
-        let bar = if a.quiet || a.json {
+        let bar = if a.run.quiet || a.json {
             ProgressBar::hidden()
         } else {
             ProgressBar::new(problem.options.max_iterations as u64)
@@ -157,6 +171,7 @@ pub fn design(a: DesignArgs) -> Result<()> {
                 .progress_chars("=> "),
         );
         let from = saved.state.clone();
+        let mut reported = from.failures.len();
         let outcome = threads
             .install(|| {
                 optimize(
@@ -177,25 +192,35 @@ pub fn design(a: DesignArgs) -> Result<()> {
                             r.step_norm,
                             r.simulations
                         ));
+                        for f in &state.failures[reported..] {
+                            say(&bar, &failure_line(f));
+                        }
+                        reported = state.failures.len();
                         saved.stage = k;
                         saved.state = state.clone();
                         if let Err(e) = serde_json::to_vec(&saved)
                             .map_err(|e| e.to_string())
                             .and_then(|b| report::write_atomic(&checkpoint, &b))
                         {
-                            bar.println(format!("fmusyn: warning: {e}"));
+                            say(&bar, &format!("fmusyn: warning: {e}"));
                         }
                     },
                 )
             })
             .map_err(at)?;
         bar.finish_and_clear();
-        let summary = json!({
+        for f in outcome.failures.iter().skip(reported) {
+            say(&bar, &failure_line(f));
+        }
+        let mut summary = json!({
             "stage": stage, "status": outcome.status, "iterations": outcome.iterations,
             "simulations": ev.simulations(), "wall_time_s": t0.elapsed().as_secs_f64(), "timing": outcome.timing,
-            "max_violation": outcome.best.max_violation(),
+            "max_violation": outcome.best.max_violation(), "failed_trials": outcome.failures.len(),
         });
-        if !a.quiet && !a.json {
+        if let Some((started, lost)) = ev.workers() {
+            summary["workers"] = json!({ "started": started, "lost": lost });
+        }
+        if !a.run.quiet && !a.json {
             println!(
                 "{} stage: {:?} after {} iterations, {} simulations, {:.2} s, max violation {:.3e}",
                 stage_name(stage),
@@ -211,13 +236,7 @@ pub fn design(a: DesignArgs) -> Result<()> {
             .finished
             .extend(outcome.history.iter().cloned().map(|r| (stage, r)));
         saved.stage = k + 1;
-        saved.state = Checkpoint {
-            iteration: 0,
-            kappa: outcome.best.kappa.clone(),
-            delta: problem.options.delta,
-            history: vec![],
-            metric: vec![],
-        };
+        saved.state = Checkpoint::start(outcome.best.kappa.clone(), problem.options.delta);
         let interrupted = outcome.status == Status::Interrupted;
         let curves = curve_pairs(&ev, &outcome.initial.kappa, &outcome.best.kappa).map_err(at)?;
         last = Some((stage, outcome, curves));
@@ -248,7 +267,7 @@ pub fn design(a: DesignArgs) -> Result<()> {
         .map_err(|e| anyhow!(e))?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&result)?);
-    } else if !a.quiet {
+    } else if !a.run.quiet {
         print!("{}", report::table(&report::constraints(&problem, &outcome.best)));
         println!(
             "{:?}: max violation {:.3e} (start {:.3e}), {} simulations, {:.2} s; report in {}",
@@ -260,10 +279,10 @@ pub fn design(a: DesignArgs) -> Result<()> {
             a.out.display()
         );
     }
-    if let Some(e) = &outcome.error {
+    if !outcome.failures.is_empty() {
         eprintln!(
-            "fmusyn: warning: the run ended at iteration {} because an evaluation failed: {e}; the design before it is in {}",
-            outcome.iterations,
+            "fmusyn: warning: {} line-search trials failed and were backtracked (failed_trials in {})",
+            outcome.failures.len(),
             a.out.join("result.json").display()
         );
     }
@@ -277,11 +296,18 @@ pub fn design(a: DesignArgs) -> Result<()> {
 }
 
 /// Re-evaluates a design from scratch on the FMU and prints every constraint.
-pub fn check(problem: &Path, design: &Path, bounds: &[(String, f64)], json: bool) -> Result<()> {
+pub fn check(
+    problem: &Path,
+    design: &Path,
+    bounds: &[(String, f64)],
+    json: bool,
+    isolation: &IsolationArgs,
+) -> Result<()> {
     let problem = load(problem, bounds)?;
     let kappa = report::read_design(&problem, design).map_err(|e| anyhow!(e))?;
     let fmu = Fmu::open(&problem.fmu)?;
-    let ev = Evaluator::new(&problem, &fmu).map_err(|e| anyhow!("{}: {e}", problem.path.display()))?;
+    let ev = Evaluator::build(&problem, &fmu, false, isolation.isolation()?)
+        .map_err(|e| anyhow!("{}: {e}", problem.path.display()))?;
     let point = ev
         .evaluate(&kappa)
         .map_err(|e| anyhow!("{}: {e}", problem.path.display()))?;

@@ -6,7 +6,7 @@
 //! Output directory: `cell-NN/start-K.json` (a `result.json` per design, written as soon
 //! as it ends) with its `start-K.csv` history, `cell-NN/best.json`, `sweep.json`, `sweep.csv`, `sweep.md`, `sweep.svg`.
 
-use super::{stop_flag, thread_pool};
+use super::{RunArgs, stop_flag, thread_pool};
 use anyhow::{Result, anyhow, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use orchestrator::design::{Cell, Checkpoint, Evaluator, Objective, Problem, Stage, Sweep, optimize, report};
@@ -23,10 +23,8 @@ use std::time::Instant;
 pub struct SweepArgs<'a> {
     pub problem: &'a Path,
     pub out: &'a Path,
-    pub threads: Option<usize>,
-    pub quiet: bool,
+    pub run: &'a RunArgs,
     pub resume: bool,
-    pub max_iterations: Option<usize>,
 }
 
 /// One design of the sweep, as its `start-K.json` records it.
@@ -40,7 +38,8 @@ struct Run {
     feasible: bool,
     wall_time_s: f64,
     kappa: Vec<f64>,
-    error: Option<String>,
+    /// Line-search trials whose evaluation failed.
+    failed_trials: usize,
 }
 
 /// The bounds of `cell` by constraint name.
@@ -82,7 +81,7 @@ fn earlier(path: &Path, problem: &Problem, bounds: &Value) -> Option<Run> {
         feasible: v["feasible"].as_bool()?,
         wall_time_s: v["wall_time_s"].as_f64()?,
         kappa: report::read_design(problem, path).ok()?,
-        error: v["error"].as_str().map(str::to_owned),
+        failed_trials: v["failed_trials"].as_array().map_or(0, Vec::len),
     })
 }
 
@@ -110,17 +109,9 @@ fn design_cell(
     let upper: Vec<f64> = problem.space.vars.iter().map(|v| v.upper).collect();
     // One stage per design: the last of options.stages.
     let stage = problem.options.stages.last().copied().unwrap_or(Stage::Nonlinear);
-    let ev = match stage {
-        Stage::Linear => Evaluator::linear(&problem, fmu),
-        Stage::Nonlinear => Evaluator::new(&problem, fmu),
-    }?;
-    let from = Checkpoint {
-        iteration: 0,
-        kappa: kappa.clone(),
-        delta: problem.options.delta,
-        history: vec![],
-        metric: vec![],
-    };
+    let isolation = a.run.isolation.isolation().map_err(|e| e.to_string())?;
+    let ev = Evaluator::build(&problem, fmu, stage == Stage::Linear, isolation)?;
+    let from = Checkpoint::start(kappa.clone(), problem.options.delta);
     let outcome = optimize(
         &ev,
         &kappa,
@@ -151,7 +142,7 @@ fn design_cell(
         feasible: outcome.best.g.is_none_or(|g| g <= 0.0),
         wall_time_s: wall,
         kappa: outcome.best.kappa,
-        error: outcome.error,
+        failed_trials: outcome.failures.len(),
     })
 }
 
@@ -174,7 +165,7 @@ fn best_run(runs: &[Result<Run, String>]) -> Option<usize> {
 /// Runs the sweep of the problem file and writes its report.
 pub fn sweep(a: SweepArgs) -> Result<()> {
     let mut base = Problem::load(a.problem).map_err(|e| anyhow!(e))?;
-    if let Some(n) = a.max_iterations {
+    if let Some(n) = a.run.max_iterations {
         base.options.max_iterations = n;
     }
     let file = a.problem.display().to_string();
@@ -203,7 +194,7 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
         .flat_map(|(i, &c)| (0..sweep.starts).map(move |k| (i, c, k)))
         .collect();
     let stop = stop_flag();
-    let bar = if a.quiet {
+    let bar = if a.run.quiet {
         ProgressBar::hidden()
     } else {
         ProgressBar::new(jobs.len() as u64)
@@ -214,7 +205,7 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
             .progress_chars("=> "),
     );
     let started = Instant::now();
-    let runs: Vec<Result<Run, String>> = thread_pool(a.threads)?.install(|| {
+    let runs: Vec<Result<Run, String>> = thread_pool(a.run.threads)?.install(|| {
         jobs.par_iter()
             .map(|&job| {
                 let run = design_cell(&base, &sweep, &fmu, job, &a, &stop);
@@ -254,7 +245,8 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
                 )
                 .map_err(|e| anyhow!("{}: {e}", dir.display()))?;
                 // From scratch: a new evaluator, so no model of the run is reused.
-                let ev = Evaluator::new(&problem, &fmu).map_err(|e| anyhow!("{file}: {e}"))?;
+                let ev = Evaluator::build(&problem, &fmu, false, a.run.isolation.isolation()?)
+                    .map_err(|e| anyhow!("{file}: {e}"))?;
                 let point = ev.evaluate(&run.kappa).map_err(|e| anyhow!("{file}: {e}"))?;
                 Some((i, point.max_violation()))
             }
@@ -267,7 +259,7 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
         .flat_map(|c| &c.runs)
         .filter_map(|r| r.as_ref().ok());
     let (count, time): (usize, f64) = designs.fold((0, 0.0), |(n, t), r| (n + 1, t + r.wall_time_s));
-    if !a.quiet {
+    if !a.run.quiet {
         print!("{}", table(&sweep, &objective_name, &results));
         println!(
             "{} cells x {} starts in {wall:.1} s wall time ({:.2} s per design on average); report in {}",
@@ -388,7 +380,7 @@ fn write_report(
                     runs.push(json!({
                         "start": r.start, "status": r.status, "iterations": r.iterations,
                         "objective": r.objective, "max_violation": r.max_violation, "feasible": r.feasible,
-                        "wall_time_s": r.wall_time_s, "error": r.error,
+                        "wall_time_s": r.wall_time_s, "failed_trials": r.failed_trials,
                     }));
                 }
                 Err(e) => {
@@ -489,7 +481,7 @@ mod tests {
             feasible,
             wall_time_s: 0.0,
             kappa: vec![],
-            error: None,
+            failed_trials: 0,
         })
     }
 

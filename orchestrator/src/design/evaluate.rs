@@ -13,11 +13,13 @@
 //! deterministic, so serial and parallel runs give the same bits.
 
 use super::envelope::{Violation, signal_at, signal_values};
+use super::isolation::{Isolation, Workers};
 use super::lti_evaluate::{LtiCheck, LtiCurve, LtiValue, ParameterStep};
 use super::models::Models;
 use super::problem::{Objective, ObjectiveKind, Problem, SignalRef};
 use crate::controller::Controller;
 use crate::fmu::{Fmu, Instance, Kind};
+use crate::linearize::Linearization;
 use crate::lti::LtiModel;
 use crate::simulate::{Drive, initialize, run};
 use crate::trajectory::Trajectory;
@@ -141,12 +143,60 @@ pub struct Evaluator<'a> {
     /// The output objective's index among the linearization's outputs.
     objective_output: Option<usize>,
     pool: Mutex<Vec<Instance>>,
+    /// Isolated mode: the FMU runs in these worker processes, never in this one.
+    workers: Option<Arc<Workers>>,
     simulations: AtomicUsize,
 }
 
 impl<'a> Evaluator<'a> {
-    /// Checks every name of the problem against the FMU.
+    /// Checks every name of the problem against the FMU; scenarios run on the FMU
+    /// in-process (or on the linearization where the problem says so).
     pub fn new(problem: &'a Problem, fmu: &'a Fmu) -> Result<Self, String> {
+        Self::build(problem, fmu, false, None)
+    }
+
+    /// Every scenario on the FMU's linearization (the linear design stage).
+    pub fn linear(problem: &'a Problem, fmu: &'a Fmu) -> Result<Self, String> {
+        Self::build(problem, fmu, true, None)
+    }
+
+    /// [`Evaluator::new`] (or [`Evaluator::linear`] if `linear`), with every FMU call
+    /// made in worker processes if `isolation` is given.
+    pub fn build(
+        problem: &'a Problem,
+        fmu: &'a Fmu,
+        linear: bool,
+        isolation: Option<Isolation>,
+    ) -> Result<Self, String> {
+        let mut ev = Self::plain(problem, fmu)?;
+        if let Some(isolation) = isolation {
+            let workers = Arc::new(Workers::new(isolation, problem, fmu));
+            ev.models = Models::new(fmu, &problem.variants, Some(workers.clone()));
+            ev.workers = Some(workers);
+        }
+        if linear {
+            ev.linear = vec![true; problem.scenarios.len()];
+        }
+        let c = &problem.controller;
+        let file = fmu.path().display();
+        let kappa0 = problem.space.get(c);
+        for (i, k) in problem.lti.iter().enumerate() {
+            for v in &k.variants {
+                let model = ev.model(v, &kappa0)?;
+                ev.lti.push(LtiCheck::new(k, i, v, model.linearization(), c)?);
+            }
+        }
+        if let Some(Objective::Output { name, variant }) = &problem.objective {
+            let model = ev.model(variant, &kappa0)?;
+            let index = model.linearization().outputs.iter().position(|o| o == name);
+            ev.objective_output =
+                Some(index.ok_or_else(|| format!("objective: '{name}' is not an output of {file}"))?);
+        }
+        Ok(ev)
+    }
+
+    /// Simulations and linearizations only, in-process: what an isolated worker runs.
+    pub(super) fn plain(problem: &'a Problem, fmu: &'a Fmu) -> Result<Self, String> {
         let md = fmu.description();
         let has = |name: &str, causality: &str| md.variable(name).is_some_and(|v| v.causality == causality);
         let c = &problem.controller;
@@ -177,37 +227,36 @@ impl<'a> Evaluator<'a> {
                 return Err(format!("plant.design: '{name}' is not a parameter of {file}"));
             }
         }
-        let mut ev = Evaluator {
+        Ok(Evaluator {
             problem,
             fmu,
             linear: problem.scenarios.iter().map(|s| s.linearized).collect(),
-            models: Models::new(fmu, &problem.variants),
+            models: Models::new(fmu, &problem.variants, None),
             lti: Vec::new(),
             objective_output: None,
             pool: Mutex::new(Vec::new()),
+            workers: None,
             simulations: AtomicUsize::new(0),
-        };
-        let kappa0 = problem.space.get(c);
-        for (i, k) in problem.lti.iter().enumerate() {
-            for v in &k.variants {
-                let model = ev.model(v, &kappa0)?;
-                ev.lti.push(LtiCheck::new(k, i, v, model.linearization(), c)?);
-            }
-        }
-        if let Some(Objective::Output { name, variant }) = &problem.objective {
-            let model = ev.model(variant, &kappa0)?;
-            let index = model.linearization().outputs.iter().position(|o| o == name);
-            ev.objective_output =
-                Some(index.ok_or_else(|| format!("objective: '{name}' is not an output of {file}"))?);
-        }
-        Ok(ev)
+        })
     }
 
-    /// Every scenario on the FMU's linearization (the linear design stage).
-    pub fn linear(problem: &'a Problem, fmu: &'a Fmu) -> Result<Self, String> {
-        let mut ev = Self::new(problem, fmu)?;
-        ev.linear = vec![true; problem.scenarios.len()];
-        Ok(ev)
+    /// The linearization of `variant` with the designed `parameters` (an isolated
+    /// worker's answer).
+    pub(super) fn linearization(
+        &self,
+        variant: &str,
+        parameters: &[(&str, f64)],
+    ) -> Result<Linearization, String> {
+        if !self.problem.variants.contains_key(variant) {
+            return Err(format!("no plant variant '{variant}'"));
+        }
+        Ok(self.models.get(variant, parameters)?.linearization().clone())
+    }
+
+    /// Worker processes started and lost (crashed, or killed after the timeout), in
+    /// isolated mode.
+    pub fn workers(&self) -> Option<(usize, usize)> {
+        self.workers.as_ref().map(|w| w.counts())
     }
 
     /// The designed FMU parameters of `kappa`.
@@ -247,6 +296,10 @@ impl<'a> Evaluator<'a> {
             self.simulations.fetch_add(1, Ordering::Relaxed);
             return run(&mut plant, md, &scenario.setup, &drive)
                 .map_err(|f| format!("scenario '{}' (linear): {}", scenario.name, f.error));
+        }
+        if let Some(workers) = &self.workers {
+            self.simulations.fetch_add(1, Ordering::Relaxed);
+            return workers.simulate(s, &scenario.name, kappa);
         }
         let mut setup = scenario.setup.clone();
         if !parameters.is_empty() {

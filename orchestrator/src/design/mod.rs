@@ -9,6 +9,7 @@
 mod envelope;
 mod evaluate;
 pub mod interconnect;
+mod isolation;
 mod lti_constraint;
 mod lti_evaluate;
 mod models;
@@ -21,9 +22,10 @@ mod tangent;
 
 pub use envelope::{Violation, signal_values};
 pub use evaluate::{Evaluator, Piece, Point, Sensitivities};
+pub use isolation::{Isolation, serve, serve_stdio};
 pub use lti_constraint::{LtiConstraint, LtiKind};
 pub use lti_evaluate::{LtiCurve, LtiValue};
-pub use optimizer::{Checkpoint, Outcome, Record, Status, Timing, optimize, progress};
+pub use optimizer::{Checkpoint, Outcome, Record, Status, Timing, TrialFailure, optimize, progress};
 pub use problem::{Envelope, Metric, Objective, ObjectiveKind, Options, Problem, Scenario, SignalRef, Stage};
 pub use space::{DesignSpace, DesignVar, Gain, Target};
 pub use sweep::{Axis, Cell, Sweep};

@@ -6,6 +6,7 @@
 //! them, each design the loop visits gets its own (the cache is emptied when it grows
 //! past [`CAPACITY`]; a linearization is deterministic, so this changes no result).
 
+use super::isolation::Workers;
 use crate::fmu::Fmu;
 use crate::linearize::linearize;
 use crate::lti::LtiModel;
@@ -24,14 +25,21 @@ pub struct Models<'a> {
     fmu: &'a Fmu,
     variants: &'a BTreeMap<String, Vec<StartValue>>,
     cache: Mutex<HashMap<Key, Arc<LtiModel>>>,
+    /// Isolated mode: linearize in these workers.
+    workers: Option<Arc<Workers>>,
 }
 
 impl<'a> Models<'a> {
-    pub fn new(fmu: &'a Fmu, variants: &'a BTreeMap<String, Vec<StartValue>>) -> Self {
+    pub fn new(
+        fmu: &'a Fmu,
+        variants: &'a BTreeMap<String, Vec<StartValue>>,
+        workers: Option<Arc<Workers>>,
+    ) -> Self {
         Models {
             fmu,
             variants,
             cache: Mutex::new(HashMap::new()),
+            workers,
         }
     }
 
@@ -54,13 +62,18 @@ impl<'a> Models<'a> {
         if let Some(m) = self.cache.lock().unwrap_or_else(|e| e.into_inner()).get(&key) {
             return Ok(m.clone());
         }
-        let setup = Setup {
-            start_time: 0.0,
-            stop_time: 1.0,
-            step: 1.0,
-            start_values: self.start_values(variant, parameters),
+        let lin = match &self.workers {
+            Some(workers) => workers.linearize(variant, parameters)?,
+            None => {
+                let setup = Setup {
+                    start_time: 0.0,
+                    stop_time: 1.0,
+                    step: 1.0,
+                    start_values: self.start_values(variant, parameters),
+                };
+                linearize(self.fmu, &setup).map_err(|e| format!("linearizing variant '{variant}': {e}"))?
+            }
         };
-        let lin = linearize(self.fmu, &setup).map_err(|e| format!("linearizing variant '{variant}': {e}"))?;
         let model = Arc::new(LtiModel::new(
             lin,
             self.fmu.description(),

@@ -31,9 +31,6 @@ pub enum Status {
     LineSearchFailed,
     MaxIterations,
     Interrupted,
-    /// The evaluation at an accepted step failed (see `Outcome::error`); the result is the
-    /// design before it.
-    EvaluationFailed,
 }
 
 /// One row of the convergence history.
@@ -50,6 +47,17 @@ pub struct Record {
     pub time_s: f64,
 }
 
+/// A line-search trial whose evaluation failed (an FMU error, NaN, a crashed or timed-out
+/// isolated worker); the line search backtracked past it.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct TrialFailure {
+    /// The iteration the trial belonged to (1 for the first step).
+    pub iteration: usize,
+    /// The trial's step fraction.
+    pub xi: f64,
+    pub error: String,
+}
+
 /// Where the wall time of a run went.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct Timing {
@@ -63,11 +71,11 @@ pub struct Timing {
 /// The outcome of a run.
 pub struct Outcome {
     pub status: Status,
-    /// Why the run ended early, for [`Status::EvaluationFailed`].
-    pub error: Option<String>,
     pub initial: Point,
     pub best: Point,
     pub history: Vec<Record>,
+    /// Every failed line-search trial, in order.
+    pub failures: Vec<TrialFailure>,
     pub iterations: usize,
     pub timing: Timing,
 }
@@ -96,6 +104,23 @@ pub struct Checkpoint {
     /// The BFGS metric `B` (row-major), empty unless `metric = "bfgs"`.
     #[serde(default)]
     pub metric: Vec<f64>,
+    /// The failed line-search trials so far.
+    #[serde(default)]
+    pub failures: Vec<TrialFailure>,
+}
+
+impl Checkpoint {
+    /// The state of a new run from `kappa` with trust weight `delta`.
+    pub fn start(kappa: Vec<f64>, delta: f64) -> Self {
+        Checkpoint {
+            iteration: 0,
+            kappa,
+            delta,
+            history: vec![],
+            metric: vec![],
+            failures: vec![],
+        }
+    }
 }
 
 /// Runs Algorithm 1 from `from` (its history empty for a new run). `initial` is the
@@ -148,17 +173,25 @@ pub fn optimize(
     } else {
         from.metric
     };
-    let state = |it: usize, p: &Point, delta: f64, history: &[Record], metric: &[f64]| Checkpoint {
-        iteration: it,
-        kappa: p.kappa.clone(),
-        delta,
-        history: history.to_vec(),
-        metric: metric.to_vec(),
-    };
+    let mut failures = from.failures;
+    let state =
+        |it: usize, p: &Point, delta: f64, history: &[Record], metric: &[f64], failures: &[TrialFailure]| {
+            Checkpoint {
+                iteration: it,
+                kappa: p.kappa.clone(),
+                delta,
+                history: history.to_vec(),
+                metric: metric.to_vec(),
+                failures: failures.to_vec(),
+            }
+        };
     let last = history.last().expect("history has its first row").clone();
-    observe(&last, &point, &state(it, &point, delta, &history, &metric));
+    observe(
+        &last,
+        &point,
+        &state(it, &point, delta, &history, &metric, &failures),
+    );
     let mut status = Status::MaxIterations;
-    let mut error = None;
     while it < o.max_iterations {
         if point.max_violation() == 0.0 && !point.smooth {
             status = Status::Solved;
@@ -209,15 +242,28 @@ pub fn optimize(
                     .zip(&tangent.h)
                     .map(|(k, h)| k + xi * h)
                     .collect();
-                // A failed simulation (NaN, FMU error) counts as no decrease: backtrack.
+                // A failed evaluation (NaN, FMU error, lost worker) counts as no
+                // decrease, here or in the sensitivities of an accepted trial: backtrack.
                 let t = Instant::now();
-                let evaluated = ev.evaluate(&trial);
+                let evaluated = ev.evaluate(&trial).and_then(|p| {
+                    if progress(p.f, p.g, &point, o.mu) <= o.gamma * xi * theta {
+                        ev.linearize(&trial).map(Some)
+                    } else {
+                        Ok(None)
+                    }
+                });
                 timed(&mut sim_s, t);
-                if let Ok(p) = evaluated
-                    && progress(p.f, p.g, &point, o.mu) <= o.gamma * xi * theta
-                {
-                    accepted = Some((trial, xi, step * xi, tangent.multipliers.clone()));
-                    break;
+                match evaluated {
+                    Ok(Some(linearized)) => {
+                        accepted = Some((linearized, xi, step * xi, tangent.multipliers.clone()));
+                        break;
+                    }
+                    Ok(None) => {}
+                    Err(error) => failures.push(TrialFailure {
+                        iteration: it + 1,
+                        xi,
+                        error,
+                    }),
                 }
                 xi *= o.beta;
             }
@@ -226,7 +272,7 @@ pub fn optimize(
             }
             delta = (delta * 10.0).min(1e8);
         }
-        let Some((kappa, xi, step, multipliers)) = accepted else {
+        let Some(((next, next_pieces), xi, step, multipliers)) = accepted else {
             status = if vanished {
                 Status::Stationary
             } else {
@@ -240,18 +286,6 @@ pub fn optimize(
             (delta / xi).min(1e8)
         };
         it += 1;
-        let t = Instant::now();
-        let linearized = ev.linearize(&kappa);
-        timed(&mut sim_s, t);
-        let (next, next_pieces) = match linearized {
-            Ok(x) => x,
-            Err(e) => {
-                it -= 1;
-                status = Status::EvaluationFailed;
-                error = Some(e);
-                break;
-            }
-        };
         let old = std::mem::replace(&mut pieces, next_pieces);
         let before = std::mem::replace(&mut point, next).kappa;
         if !metric.is_empty() {
@@ -260,7 +294,7 @@ pub fn optimize(
             update_bfgs(
                 &mut metric,
                 &before,
-                &kappa,
+                &point.kappa,
                 &old,
                 &pieces,
                 &multipliers[offset..],
@@ -268,9 +302,13 @@ pub fn optimize(
         }
         let r = record(it, &point, step, xi, delta);
         history.push(r.clone());
-        observe(&r, &point, &state(it, &point, delta, &history, &metric));
+        observe(
+            &r,
+            &point,
+            &state(it, &point, delta, &history, &metric, &failures),
+        );
     }
-    if point.max_violation() == 0.0 && !point.smooth && status != Status::EvaluationFailed {
+    if point.max_violation() == 0.0 && !point.smooth {
         status = Status::Solved;
     }
     let timing = Timing {
@@ -280,10 +318,10 @@ pub fn optimize(
     };
     Ok(Outcome {
         status,
-        error,
         initial,
         best: point,
         history,
+        failures,
         iterations: it,
         timing,
     })

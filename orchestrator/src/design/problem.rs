@@ -294,6 +294,8 @@ pub struct Problem {
     pub path: PathBuf,
     pub fmu: PathBuf,
     pub sha256: String,
+    /// The file's text as read (isolated workers parse the same text).
+    pub source: String,
     pub controller: Controller,
     pub space: DesignSpace,
     pub scenarios: Vec<Scenario>,
@@ -573,6 +575,7 @@ impl Problem {
                 .iter()
                 .map(|b| format!("{b:02x}"))
                 .collect(),
+            source: text.to_owned(),
             controller,
             space,
             scenarios,

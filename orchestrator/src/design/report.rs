@@ -97,7 +97,6 @@ pub fn result_json(problem: &Problem, outcome: &Outcome, simulations: usize, wal
     let best = &outcome.best;
     json!({
         "status": outcome.status,
-        "error": outcome.error,
         "design": design_json(problem, &best.kappa),
         "f": best.f,
         "g": best.g,
@@ -105,6 +104,7 @@ pub fn result_json(problem: &Problem, outcome: &Outcome, simulations: usize, wal
         "feasible": best.g.is_none_or(|g| g <= 0.0),
         "constraints": constraints(problem, best),
         "iterations": outcome.iterations,
+        "failed_trials": outcome.failures,
         "simulations": simulations,
         "wall_time_s": wall_time_s,
         "problem": problem.path.display().to_string(),

@@ -22,12 +22,29 @@ use tempfile::TempDir;
 /// The platform directory of the binaries this build loads.
 pub const PLATFORM: &str = "linux64";
 
+/// Where the unpacked files are.
+enum Unpacked {
+    /// A private temporary directory, removed with the `Fmu`.
+    Owned(TempDir),
+    /// Another `Fmu`'s directory (an isolated worker's view of its parent's FMU).
+    Shared(PathBuf),
+}
+
+impl Unpacked {
+    fn path(&self) -> &Path {
+        match self {
+            Unpacked::Owned(dir) => dir.path(),
+            Unpacked::Shared(dir) => dir,
+        }
+    }
+}
+
 /// An unpacked FMU. Its instances keep the loaded library alive through an `Arc`; the
 /// unpacked files (and the resources directory) live as long as the `Fmu`.
 pub struct Fmu {
     path: PathBuf,
     label: Arc<str>,
-    dir: TempDir,
+    dir: Unpacked,
     description: ModelDescription,
     cs: OnceLock<Arc<Binding>>,
     me: OnceLock<Arc<Binding>>,
@@ -43,11 +60,25 @@ impl Fmu {
             path: path.clone(),
             reason,
         };
+        let dir = archive::unpack(&path).map_err(archive_err)?;
+        Self::from_dir(path, Unpacked::Owned(dir))
+    }
+
+    /// The FMU at `path` as already unpacked into `dir` by [`Fmu::open`] (see
+    /// [`Fmu::unpacked`]); `dir` must outlive the result.
+    pub fn open_unpacked(path: impl AsRef<Path>, dir: &Path) -> Result<Fmu, FmuError> {
+        Self::from_dir(path.as_ref().to_path_buf(), Unpacked::Shared(dir.to_path_buf()))
+    }
+
+    fn from_dir(path: PathBuf, dir: Unpacked) -> Result<Fmu, FmuError> {
+        let archive_err = |reason: String| FmuError::Archive {
+            path: path.clone(),
+            reason,
+        };
         let desc_err = |reason: String| FmuError::Description {
             path: path.clone(),
             reason,
         };
-        let dir = archive::unpack(&path).map_err(archive_err)?;
         let xml_path = dir.path().join("modelDescription.xml");
         let xml = match std::fs::read(&xml_path) {
             Ok(bytes) => String::from_utf8(bytes).map_err(|_| desc_err("not UTF-8 text".into()))?,
@@ -88,6 +119,11 @@ impl Fmu {
     /// The FMU file this was opened from.
     pub fn path(&self) -> &Path {
         &self.path
+    }
+
+    /// The directory the archive is unpacked in.
+    pub fn unpacked(&self) -> &Path {
+        self.dir.path()
     }
 
     /// The parsed model description.
