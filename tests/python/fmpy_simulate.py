@@ -1,6 +1,7 @@
 """Simulate an FMU with FMPy and write the result with round-trip precision.
 
-usage: fmpy_simulate.py FMU STOP STEP OUT.csv [--input IN.csv] [--fmi-type TYPE] [name=value ...]
+usage: fmpy_simulate.py FMU STOP STEP OUT.csv [--input IN.csv] [--fmi-type TYPE]
+    [--relative-tolerance TOL] [name=value ...]
 """
 import argparse
 
@@ -16,6 +17,7 @@ def main():
     p.add_argument("out")
     p.add_argument("--input")
     p.add_argument("--fmi-type", default="CoSimulation")
+    p.add_argument("--relative-tolerance", type=float)
     p.add_argument("start", nargs="*")
     a = p.parse_intermixed_args()
     start = {k: float(v) for k, v in (s.split("=", 1) for s in a.start)}
@@ -27,6 +29,7 @@ def main():
         start_values=start,
         input=read_csv(a.input) if a.input else None,
         fmi_type=a.fmi_type,
+        relative_tolerance=a.relative_tolerance,
     )
     names = result.dtype.names
     with open(a.out, "w") as f:

@@ -142,9 +142,11 @@ struct Plant {
 fn plant(name: &'static str) -> &'static Plant {
     static LAUNCHER: OnceLock<Plant> = OnceLock::new();
     static TRUSS: OnceLock<Plant> = OnceLock::new();
+    static F16: OnceLock<Plant> = OnceLock::new();
     let cell = match name {
         "Launcher" => &LAUNCHER,
         "Truss" => &TRUSS,
+        "F16" => &F16,
         _ => panic!("no plant {name}"),
     };
     cell.get_or_init(|| load_plant(name))
@@ -510,7 +512,7 @@ fn random_call_sequences_get_the_standard_answers_and_never_crash() {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(300);
-    for name in ["Launcher", "Truss"] {
+    for name in ["Launcher", "Truss", "F16"] {
         let p = plant(name);
         let calls: usize = (0..sequences)
             .into_par_iter()

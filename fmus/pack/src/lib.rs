@@ -52,6 +52,10 @@ pub const PLANTS: &[Plant] = &[
         package: "truss-fmu",
         identifier: "Truss",
     },
+    Plant {
+        package: "f16-fmu",
+        identifier: "F16",
+    },
 ];
 
 /// The model description a built plant library generates (its `fmusynModelDescription`
