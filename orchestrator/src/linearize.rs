@@ -136,6 +136,27 @@ fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
 }
 
 impl Linearization {
+    /// The model with the states `frozen` left out (their rows and columns of `A`, their
+    /// rows of `B`, their columns of `C`): exact for states that act on no other state and
+    /// no output (heading, position), and otherwise the model with them held at their
+    /// operating point. Names that are not states are an error.
+    pub fn freeze(&self, frozen: &[String]) -> Result<Linearization, String> {
+        if let Some(name) = frozen.iter().find(|n| !self.states.contains(n)) {
+            return Err(format!("'{name}' is not a state"));
+        }
+        let keep: Vec<usize> = (0..self.states.len())
+            .filter(|&i| !frozen.contains(&self.states[i]))
+            .collect();
+        Ok(Linearization {
+            states: keep.iter().map(|&i| self.states[i].clone()).collect(),
+            x0: keep.iter().map(|&i| self.x0[i]).collect(),
+            a: self.a.select_rows(&keep).select_columns(&keep),
+            b: self.b.select_rows(&keep),
+            c: self.c.select_columns(&keep),
+            ..self.clone()
+        })
+    }
+
     /// JSON with row-major matrices `A`, `B`, `C`, `D` and the names of rows and columns.
     pub fn to_json(&self) -> serde_json::Value {
         serde_json::json!({
@@ -143,5 +164,37 @@ impl Linearization {
             "x0": self.x0, "u0": self.u0, "y0": self.y0,
             "A": rows(&self.a), "B": rows(&self.b), "C": rows(&self.c), "D": rows(&self.d),
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frozen_states_leave_their_rows_and_columns() {
+        let lin = Linearization {
+            states: vec!["a".into(), "b".into(), "c".into()],
+            inputs: vec!["u".into()],
+            outputs: vec!["y".into()],
+            x0: vec![1.0, 2.0, 3.0],
+            u0: vec![0.0],
+            y0: vec![0.0],
+            a: DMatrix::from_fn(3, 3, |i, j| (10 * i + j) as f64),
+            b: DMatrix::from_column_slice(3, 1, &[1.0, 2.0, 3.0]),
+            c: DMatrix::from_row_slice(1, 3, &[4.0, 5.0, 6.0]),
+            d: DMatrix::zeros(1, 1),
+        };
+        let f = lin.freeze(&["b".into()]).unwrap();
+        assert_eq!(f.states, ["a", "c"]);
+        assert_eq!(f.x0, [1.0, 3.0]);
+        assert_eq!(f.a, DMatrix::from_row_slice(2, 2, &[0.0, 2.0, 20.0, 22.0]));
+        assert_eq!(f.b.as_slice(), [1.0, 3.0]);
+        assert_eq!(f.c.as_slice(), [4.0, 6.0]);
+        assert!(
+            lin.freeze(&["z".into()])
+                .unwrap_err()
+                .contains("'z' is not a state")
+        );
     }
 }

@@ -223,3 +223,116 @@ fn the_open_loop_has_the_classic_modes() {
         real[1]
     );
 }
+
+/// `models/f16/problems/<name>` pointed at the FMU the tests built, written into `dir`.
+fn f16_problem(dir: &std::path::Path, name: &str) -> std::path::PathBuf {
+    let text = std::fs::read_to_string(workspace().join("models/f16/problems").join(name))
+        .unwrap()
+        .replace("../../../target/fmu/F16.fmu", fmu("F16").to_str().unwrap());
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn json(text: &str) -> serde_json::Value {
+    serde_json::from_str(text).unwrap()
+}
+
+#[test]
+fn the_problem_files_are_what_their_generator_writes() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = Command::new("python3")
+        .arg(workspace().join("models/f16/problems/generate.py"))
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for name in ["design.toml", "verify.toml"] {
+        let fresh = std::fs::read_to_string(dir.path().join(name)).unwrap();
+        let kept = std::fs::read_to_string(workspace().join("models/f16/problems").join(name)).unwrap();
+        assert!(
+            fresh == kept,
+            "{name} differs from generate.py's output: run it again"
+        );
+    }
+}
+
+#[test]
+fn the_reliable_design_meets_its_requirements_and_stays_stable_on_the_nonlinear_fmu() {
+    let dir = tempfile::tempdir().unwrap();
+    let design = f16_problem(dir.path(), "design.toml");
+    let verify = f16_problem(dir.path(), "verify.toml");
+    let out = dir.path().join("out");
+    let o = fmusyn(
+        dir.path(),
+        &[
+            "design",
+            design.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r = json(&std::fs::read_to_string(out.join("result.json")).unwrap());
+    assert_eq!(
+        r["status"], "solved",
+        "every requirement of the 18 scenarios, the six abscissas and the gust norm"
+    );
+    for (name, v) in r["design"].as_object().unwrap() {
+        if name.starts_with("ki") {
+            assert!(v.as_f64().unwrap().abs() <= 15.0, "{name} = {v}");
+        }
+    }
+    let o = fmusyn(
+        dir.path(),
+        &[
+            "check",
+            verify.to_str().unwrap(),
+            "--design",
+            out.join("result.json").to_str().unwrap(),
+            "--json",
+        ],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let c = json(&String::from_utf8_lossy(&o.stdout));
+    let rows = c["constraints"].as_array().unwrap();
+    let abscissas: Vec<&serde_json::Value> = rows.iter().filter(|r| r["kind"] == "abscissa").collect();
+    assert_eq!(abscissas.len(), 8, "every mode, with the 25% and 50% impairments");
+    for a in &abscissas {
+        assert!(a["measure"].as_f64().unwrap() < 0.0, "unstable: {a}");
+    }
+    // The worst degradation on the nonlinear FMU, as in the seed: angle-of-attack tracking
+    // under 75% stabilator impairment.
+    let worst = rows
+        .iter()
+        .filter(|r| r["kind"] == "envelope")
+        .max_by(|a, b| {
+            a["value"]
+                .as_f64()
+                .unwrap()
+                .total_cmp(&b["value"].as_f64().unwrap())
+        })
+        .unwrap();
+    eprintln!("worst envelope on the nonlinear FMU: {worst}");
+    assert_eq!(worst["scenario"], "stab_75_impaired-alpha", "{worst}");
+    assert!(worst["value"].as_f64().unwrap() < 0.1, "{worst}");
+}
+
+#[test]
+fn an_unknown_frozen_state_is_a_one_line_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = f16_problem(dir.path(), "design.toml");
+    let text = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("frozen_states = [\"phi\"", "frozen_states = [\"phii\"");
+    std::fs::write(&path, text).unwrap();
+    let o = fmusyn(dir.path(), &["design", path.to_str().unwrap(), "--out", "out"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("design.toml: plant.frozen_states: 'phii' is not a state of"),
+        "{err}"
+    );
+}

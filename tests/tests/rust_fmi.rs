@@ -1,5 +1,5 @@
 //! Our FMUs in an independent importer: the `fmi` crate (rust-fmi) loads, initializes and
-//! steps the launcher FMU, and gets the same numbers as fmusyn.
+//! steps the launcher and F-16 FMUs, and gets the same numbers as fmusyn.
 
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common};
@@ -9,9 +9,10 @@ use orchestrator::fmu::{Fmu, Kind};
 use orchestrator::simulate::{Drive, Setup, initialize, run};
 use orchestrator::variables::StartValue;
 
-#[test]
-fn rust_fmi_steps_the_launcher_like_fmusyn() {
-    let path = fmu("Launcher");
+/// Steps `name` for 2 s from `starts` in rust-fmi and in fmusyn; `watched` must agree to
+/// the bit and its first entry must have moved from `moved_from`.
+fn rust_fmi_steps_like_fmusyn(name: &str, starts: &[(&str, f64)], watched: [&str; 2], moved_from: f64) {
+    let path = fmu(name);
     let import: Fmi2Import = fmi::import::from_path(&path).expect("rust-fmi loads the FMU");
     assert_eq!(import.model_description().fmi_version, "2.0");
     let md = Fmu::open(&path).unwrap();
@@ -21,7 +22,8 @@ fn rust_fmi_steps_the_launcher_like_fmusyn() {
         .instantiate_cs("rust-fmi", false, true)
         .expect("instantiate");
     assert_eq!(Common::get_version(&cs), "2.0");
-    cs.set_real(&[vr("theta0"), vr("q0")], &[0.05, 0.01]).unwrap();
+    let (names, values): (Vec<u32>, Vec<f64>) = starts.iter().map(|(n, v)| (vr(n), *v)).unzip();
+    cs.set_real(&names, &values).unwrap();
     cs.setup_experiment(None, 0.0, None).unwrap();
     Common::enter_initialization_mode(&mut cs).unwrap();
     Common::exit_initialization_mode(&mut cs).unwrap();
@@ -32,15 +34,16 @@ fn rust_fmi_steps_the_launcher_like_fmusyn() {
         cs.do_step(t, next - t, true).unwrap();
     }
     let mut theirs = [0.0; 2];
-    cs.get_real(&[vr("theta"), vr("w")], &mut theirs).unwrap();
+    cs.get_real(&[vr(watched[0]), vr(watched[1])], &mut theirs)
+        .unwrap();
 
     let setup = Setup {
         start_time: 0.0,
         stop_time: 2.0,
         step: h,
-        start_values: ["theta0=0.05", "q0=0.01"]
+        start_values: starts
             .iter()
-            .map(|s| s.parse::<StartValue>().unwrap())
+            .map(|(n, v)| format!("{n}={v}").parse::<StartValue>().unwrap())
             .collect(),
     };
     let mut inst = md.instantiate(Kind::CoSimulation, "fmusyn").unwrap();
@@ -48,12 +51,29 @@ fn rust_fmi_steps_the_launcher_like_fmusyn() {
     let traj = run(&mut inst, md.description(), &setup, &Drive::default()).unwrap();
     let last = traj.len() - 1;
     let ours = [
-        traj.row(last)[traj.index("theta").unwrap()],
-        traj.row(last)[traj.index("w").unwrap()],
+        traj.row(last)[traj.index(watched[0]).unwrap()],
+        traj.row(last)[traj.index(watched[1]).unwrap()],
     ];
     assert_eq!(
         theirs, ours,
         "rust-fmi and fmusyn step the same FMU to the same bits"
     );
-    assert!((ours[0] - 0.05).abs() > 1e-3, "the state moved");
+    assert!((ours[0] - moved_from).abs() > 1e-3, "{name}: the state moved");
+}
+
+#[test]
+fn rust_fmi_steps_the_launcher_like_fmusyn() {
+    rust_fmi_steps_like_fmusyn(
+        "Launcher",
+        &[("theta0", 0.05), ("q0", 0.01)],
+        ["theta", "w"],
+        0.05,
+    );
+}
+
+#[test]
+fn rust_fmi_steps_the_f16_like_fmusyn() {
+    // A failed right stabilator and one degree on the left one: the nose goes down.
+    let starts = [("eff_stab_right", 0.0), ("d_stab_left", 1.0)];
+    rust_fmi_steps_like_fmusyn("F16", &starts, ["alpha", "vt"], 0.29767671106830595);
 }

@@ -171,7 +171,12 @@ impl<'a> Evaluator<'a> {
         let mut ev = Self::plain(problem, fmu)?;
         if let Some(isolation) = isolation {
             let workers = Arc::new(Workers::new(isolation, problem, fmu));
-            ev.models = Models::new(fmu, &problem.variants, Some(workers.clone()));
+            ev.models = Models::new(
+                fmu,
+                &problem.variants,
+                &problem.frozen_states,
+                Some(workers.clone()),
+            );
             ev.workers = Some(workers);
         }
         if linear {
@@ -222,6 +227,12 @@ impl<'a> Evaluator<'a> {
                 }
             }
         }
+        if !problem.frozen_states.is_empty() {
+            let states = crate::linearize::state_names(md).map_err(|e| format!("{file}: {e}"))?;
+            if let Some(s) = problem.frozen_states.iter().find(|s| !states.contains(s)) {
+                return Err(format!("plant.frozen_states: '{s}' is not a state of {file}"));
+            }
+        }
         for (name, _) in problem.space.parameters(&problem.space.get(c)) {
             if !has(name, "parameter") {
                 return Err(format!("plant.design: '{name}' is not a parameter of {file}"));
@@ -231,7 +242,7 @@ impl<'a> Evaluator<'a> {
             problem,
             fmu,
             linear: problem.scenarios.iter().map(|s| s.linearized).collect(),
-            models: Models::new(fmu, &problem.variants, None),
+            models: Models::new(fmu, &problem.variants, &problem.frozen_states, None),
             lti: Vec::new(),
             objective_output: None,
             pool: Mutex::new(Vec::new()),

@@ -24,20 +24,24 @@ type Key = (String, Vec<u64>);
 pub struct Models<'a> {
     fmu: &'a Fmu,
     variants: &'a BTreeMap<String, Vec<StartValue>>,
+    frozen: &'a [String],
     cache: Mutex<HashMap<Key, Arc<LtiModel>>>,
     /// Isolated mode: linearize in these workers.
     workers: Option<Arc<Workers>>,
 }
 
 impl<'a> Models<'a> {
+    /// Linearizations of `fmu` with `frozen` states left out; through `workers` if given.
     pub fn new(
         fmu: &'a Fmu,
         variants: &'a BTreeMap<String, Vec<StartValue>>,
+        frozen: &'a [String],
         workers: Option<Arc<Workers>>,
     ) -> Self {
         Models {
             fmu,
             variants,
+            frozen,
             cache: Mutex::new(HashMap::new()),
             workers,
         }
@@ -71,7 +75,10 @@ impl<'a> Models<'a> {
                     step: 1.0,
                     start_values: self.start_values(variant, parameters),
                 };
-                linearize(self.fmu, &setup).map_err(|e| format!("linearizing variant '{variant}': {e}"))?
+                let lin = linearize(self.fmu, &setup)
+                    .map_err(|e| format!("linearizing variant '{variant}': {e}"))?;
+                lin.freeze(self.frozen)
+                    .map_err(|e| format!("plant.frozen_states: {e} of {}", self.fmu.path().display()))?
             }
         };
         let model = Arc::new(LtiModel::new(

@@ -99,6 +99,10 @@ pub struct PlantSpec {
     /// instead of the FMU itself (in every stage).
     #[serde(default)]
     pub linearized: Vec<String>,
+    /// States left out of every linearization (see [`crate::linearize::Linearization::freeze`]):
+    /// heading and position, whose zero eigenvalues no controller moves.
+    #[serde(default)]
+    pub frozen_states: Vec<String>,
     /// FMU parameters designed (structural design), with `[lower, upper]` bounds; each
     /// starts from its value in `start_values`.
     #[serde(default)]
@@ -306,6 +310,8 @@ pub struct Problem {
     pub lti: Vec<LtiConstraint>,
     /// Start values of every plant variant (`"nominal"`: the plant's own).
     pub variants: BTreeMap<String, Vec<StartValue>>,
+    /// States left out of every linearization.
+    pub frozen_states: Vec<String>,
     pub options: Options,
     /// The `[sweep]` section, if any.
     pub sweep: Option<Sweep>,
@@ -583,6 +589,7 @@ impl Problem {
             objective_scale,
             lti,
             variants,
+            frozen_states: file.plant.frozen_states,
             options: file.options,
             sweep,
         })
