@@ -94,6 +94,20 @@ fn matrix(rows: &[Vec<f64>], nrows: usize, ncols: usize, what: &str) -> Result<D
 }
 
 impl Controller {
+    /// No controller: a problem that designs FMU parameters only.
+    pub fn none() -> Self {
+        Controller {
+            controls: vec![],
+            regulated: vec![],
+            measured: vec![],
+            form: Form::Static,
+            ak: DMatrix::zeros(0, 0),
+            bk: DMatrix::zeros(0, 0),
+            ck: DMatrix::zeros(0, 0),
+            dk: DMatrix::zeros(0, 0),
+        }
+    }
+
     /// Checks names and shapes of a controller as written.
     pub fn new(g: &ControllerFile) -> Result<Self, String> {
         let (controls, regulated, measured) = (g.controls.clone(), g.regulated.clone(), g.measured.clone());

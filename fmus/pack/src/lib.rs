@@ -56,6 +56,10 @@ pub const PLANTS: &[Plant] = &[
         package: "f16-fmu",
         identifier: "F16",
     },
+    Plant {
+        package: "spacecraft-fmu",
+        identifier: "Spacecraft",
+    },
 ];
 
 /// The model description a built plant library generates (its `fmusynModelDescription`

@@ -592,11 +592,17 @@ impl<'a> Evaluator<'a> {
                     .collect::<Result<Vec<_>, String>>()?,
             ),
             Some(Objective::Output { .. }) => {
-                // Gains do not move an operating-point output; parameters do.
+                // Gains do not move an operating-point output; parameters do (each
+                // perturbed design linearized again, in parallel).
                 let mut grad = vec![0.0; kappa.len()];
-                for (j, plus, minus, width) in self.parameter_steps(kappa) {
-                    let at = |k: &[f64]| self.objective(k, &[]).map(|v| v.expect("an objective"));
-                    grad[j] = (at(&plus)? - at(&minus)?) / width;
+                let at = |k: &[f64]| self.objective(k, &[]).map(|v| v.expect("an objective"));
+                let slopes = self
+                    .parameter_steps(kappa)
+                    .into_par_iter()
+                    .map(|(j, plus, minus, width)| Ok((j, (at(&plus)? - at(&minus)?) / width)))
+                    .collect::<Result<Vec<_>, String>>()?;
+                for (j, slope) in slopes {
+                    grad[j] = slope;
                 }
                 Some(grad)
             }

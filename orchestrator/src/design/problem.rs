@@ -22,8 +22,9 @@ use toml::Spanned;
 #[serde(deny_unknown_fields)]
 pub struct ProblemFile {
     pub plant: PlantSpec,
-    /// `[controller]`: the form and start gains, fixed entries and bounds.
-    pub controller: ControllerFile,
+    /// `[controller]`: the form and start gains, fixed entries and bounds; none for a
+    /// problem that designs FMU parameters only.
+    pub controller: Option<ControllerFile>,
     #[serde(default, rename = "scenario")]
     pub scenarios: Vec<ScenarioSpec>,
     /// A smooth scalar to minimize; every envelope then becomes a constraint.
@@ -349,13 +350,17 @@ impl Problem {
         let file: ProblemFile = toml::from_str(text).map_err(|e| one_line(&e.to_string()))?;
         let base = path.parent().unwrap_or(Path::new("."));
         let at = |s: &Spanned<String>| position(text, s.span().start);
-        let c = &file.controller;
+        let none = ControllerFile::default();
+        let c = file.controller.as_ref().unwrap_or(&none);
         if !c.reference.is_empty() {
             return Err(
                 "controller.reference: references belong to the scenarios ([[scenario]] references)".into(),
             );
         }
-        let controller = Controller::new(c).map_err(|e| format!("controller: {e}"))?;
+        let controller = match &file.controller {
+            Some(c) => Controller::new(c).map_err(|e| format!("controller: {e}"))?,
+            None => Controller::none(),
+        };
         let mut space = DesignSpace::all_gains(&controller);
         for name in &c.fixed {
             space

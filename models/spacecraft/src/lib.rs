@@ -1,0 +1,16 @@
+//! The flexible spacecraft of seed 000: a rigid hub with identical I-beam appendages whose
+//! half flange depth is a two-piece spline of the design variables, Euler-Bernoulli finite
+//! elements, the time-optimal bang-bang slew of its control-design model, and the
+//! performance degradation of that slew on a structure with a manufacturing fault. SI
+//! units. No FMI, no I/O.
+
+mod degradation;
+mod slew;
+mod structure;
+
+pub use degradation::{EndState, attitude_error, degradation, end_state};
+pub use slew::{STARTS, Slew, solutions, solve};
+pub use structure::{Data, Section, Structure, spline};
+
+#[cfg(test)]
+mod tests;

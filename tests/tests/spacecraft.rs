@@ -1,0 +1,164 @@
+//! The Spacecraft FMU of seed 000: FMPy runs it like fmusyn, its slew time and fault bound
+//! behave as the seed's Fig. 3 describes, Case 1 designs the flange depth through
+//! `fmusyn design`, and designs outside the physical range are one-line errors.
+
+use fmusyn_tests::{fmu, fmusyn, python, workspace};
+use orchestrator::trajectory::Trajectory;
+use std::process::Command;
+
+/// `fmusyn simulate` of the FMU for `stop` s with `starts`; the trajectory.
+fn simulate(dir: &std::path::Path, stop: &str, starts: &[&str]) -> Trajectory {
+    let out = dir.join("out.csv");
+    let f = fmu("Spacecraft");
+    let mut args = vec![
+        "simulate",
+        f.to_str().unwrap(),
+        "--stop-time",
+        stop,
+        "--step",
+        "0.01",
+        "--output",
+        out.to_str().unwrap(),
+    ];
+    if !starts.is_empty() {
+        args.push("--start-values");
+        args.extend(starts);
+    }
+    let o = fmusyn(dir, &args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    Trajectory::read_csv(&out).unwrap()
+}
+
+fn at(t: &Trajectory, name: &str, row: usize) -> f64 {
+    t.row(row)[t.index(name).unwrap()]
+}
+
+#[test]
+fn fmpy_gets_fmusyns_numbers_in_both_interfaces() {
+    let dir = tempfile::tempdir().unwrap();
+    let ours = simulate(dir.path(), "15", &["delta1=-0.002"]);
+    let script = workspace().join("tests/python/fmpy_simulate.py");
+    for kind in ["CoSimulation", "ModelExchange"] {
+        let theirs = dir.path().join(format!("{kind}.csv"));
+        let o = Command::new(python())
+            .arg(&script)
+            .arg(fmu("Spacecraft"))
+            .args(["15", "0.01"])
+            .arg(&theirs)
+            .args(["--fmi-type", kind, "delta1=-0.002"])
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "FMPy {kind}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let theirs = Trajectory::read_csv(&theirs).unwrap();
+        assert_eq!(ours.names, theirs.names);
+        // The response is a closed form of time: the same numbers in either interface.
+        for name in ["theta", "theta_rate", "attitude_error", "degradation"] {
+            let j = ours.index(name).unwrap();
+            for i in 0..ours.len().min(theirs.len()) {
+                let (a, b) = (ours.row(i)[j], theirs.row(i)[j]);
+                assert!(
+                    (a - b).abs() <= 1e-12 * a.abs().max(1.0),
+                    "{kind} {name} at {}: {a} vs {b}",
+                    ours.time[i]
+                );
+            }
+        }
+    }
+    // The slew ends near theta* and the fault leaves an error below its bound.
+    let last = ours.len() - 1;
+    let (error, bound) = (at(&ours, "attitude_error", last), at(&ours, "degradation", last));
+    assert!(error > 0.0 && error <= bound, "error {error}, bound {bound}");
+    let worst = (0..ours.len())
+        .map(|i| at(&ours, "attitude_error", i))
+        .fold(0.0, f64::max);
+    assert!(worst <= bound, "{worst} > {bound}");
+}
+
+#[test]
+fn deeper_flanges_slew_a_little_slower_and_tolerate_a_fault_much_better() {
+    // Fig. 3 of the seed: uniform depths 2.5 to 9 cm, a uniform depth error of -0.4 cm.
+    let dir = tempfile::tempdir().unwrap();
+    let run = |depth_cm: f64| {
+        let xi1 = format!("xi1={}", depth_cm / 200.0);
+        let t = simulate(dir.path(), "0.01", &[&xi1, "delta1=-0.002"]);
+        (at(&t, "maneuver_time", 0), at(&t, "degradation", 0))
+    };
+    let (thin, deep) = (run(2.5), run(9.0));
+    assert!(
+        thin.1 > 4.0 * deep.1,
+        "the degradation falls several-fold: {thin:?} -> {deep:?}"
+    );
+    let change = (thin.0 - deep.0) / deep.0;
+    assert!(
+        (0.05..0.2).contains(&change),
+        "the maneuver time changes by about 10%: {change}"
+    );
+}
+
+#[test]
+fn case_1_shortens_the_slew_within_the_depth_limits() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(workspace().join("models/spacecraft/problems/case1.toml"))
+        .unwrap()
+        .replace(
+            "../../../target/fmu/Spacecraft.fmu",
+            fmu("Spacecraft").to_str().unwrap(),
+        );
+    std::fs::write(dir.path().join("case1.toml"), text).unwrap();
+    let o = fmusyn(dir.path(), &["design", "case1.toml", "--out", "out", "--quiet"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("out/result.json")).unwrap()).unwrap();
+    assert_eq!(r["feasible"], true, "{r}");
+    let (start, end) = (10.768154, r["f"].as_f64().unwrap());
+    eprintln!("Case 1: maneuver time {end} s (uniform 10 cm: {start} s; seed 9.91915 s)");
+    assert!(end < 9.95 && end > 9.5, "{end}");
+    let mut starts: Vec<String> = r["design"]
+        .as_object()
+        .unwrap()
+        .iter()
+        .map(|(k, v)| format!("{k}={v}"))
+        .collect();
+    starts.push("delta1=0".into());
+    let refs: Vec<&str> = starts.iter().map(String::as_str).collect();
+    let t = simulate(dir.path(), "0.01", &refs);
+    assert!(
+        (at(&t, "maneuver_time", 0) - end).abs() < 1e-9,
+        "the design re-evaluates to its objective"
+    );
+    assert!(at(&t, "depth_min", 0) >= 0.02 - 1e-9 && at(&t, "depth_max", 0) <= 0.12 + 1e-9);
+}
+
+#[test]
+fn unphysical_designs_are_one_line_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = fmu("Spacecraft");
+    for (start, expect) in [
+        ("xi1=-0.01", "no physical section"),
+        ("section=4", "section must be 1, 2 or 3"),
+        ("retained_modes=2.5", "retained_modes must be a whole number"),
+    ] {
+        let o = fmusyn(
+            dir.path(),
+            &[
+                "simulate",
+                f.to_str().unwrap(),
+                "--stop-time",
+                "1",
+                "--start-values",
+                start,
+            ],
+        );
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{start}: {err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(
+            err.contains("Spacecraft.fmu") && err.contains(expect),
+            "{start}: {err}"
+        );
+    }
+}
