@@ -159,6 +159,17 @@ upper = [[0.0, 3.0]]
 lower = [[0.0, -3.0]]
 "#;
 
+/// The text of the bundled problem file `relative` (from the workspace root), its FMU
+/// path `../../../target/fmu/<fmu>.fmu` pointed at the FMU the tests built.
+pub fn bundled_problem_text(relative: &str, fmu_name: &str) -> String {
+    std::fs::read_to_string(workspace().join(relative))
+        .expect("a bundled problem")
+        .replace(
+            &format!("../../../target/fmu/{fmu_name}.fmu"),
+            fmu(fmu_name).to_str().expect("UTF-8 path"),
+        )
+}
+
 /// The bundled truss problem `models/truss/problems/<name>`, pointed at the FMU the tests
 /// built, written into `dir`.
 pub fn truss_problem(dir: &Path, name: &str) -> PathBuf {

@@ -2,7 +2,7 @@
 //! behave as the seed's Fig. 3 describes, Case 1 designs the flange depth through
 //! `fmusyn design`, and designs outside the physical range are one-line errors.
 
-use fmusyn_tests::{fmu, fmusyn, python, workspace};
+use fmusyn_tests::{bundled_problem_text, fmu, fmusyn, python, workspace};
 use orchestrator::trajectory::Trajectory;
 use std::process::Command;
 
@@ -27,6 +27,15 @@ fn simulate(dir: &std::path::Path, stop: &str, starts: &[&str]) -> Trajectory {
     let o = fmusyn(dir, &args);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     Trajectory::read_csv(&out).unwrap()
+}
+
+/// `name=value` start values from a JSON object of numbers.
+fn assignments(map: &serde_json::Value) -> Vec<String> {
+    map.as_object()
+        .unwrap()
+        .iter()
+        .map(|(k, v)| format!("{k}={v}"))
+        .collect()
 }
 
 fn at(t: &Trajectory, name: &str, row: usize) -> f64 {
@@ -102,12 +111,7 @@ fn deeper_flanges_slew_a_little_slower_and_tolerate_a_fault_much_better() {
 #[test]
 fn case_1_shortens_the_slew_within_the_depth_limits() {
     let dir = tempfile::tempdir().unwrap();
-    let text = std::fs::read_to_string(workspace().join("models/spacecraft/problems/case1.toml"))
-        .unwrap()
-        .replace(
-            "../../../target/fmu/Spacecraft.fmu",
-            fmu("Spacecraft").to_str().unwrap(),
-        );
+    let text = bundled_problem_text("models/spacecraft/problems/case1.toml", "Spacecraft");
     std::fs::write(dir.path().join("case1.toml"), text).unwrap();
     let o = fmusyn(dir.path(), &["design", "case1.toml", "--out", "out", "--quiet"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -117,12 +121,7 @@ fn case_1_shortens_the_slew_within_the_depth_limits() {
     let (start, end) = (10.768154, r["f"].as_f64().unwrap());
     eprintln!("Case 1: maneuver time {end} s (uniform 10 cm: {start} s; seed 9.91915 s)");
     assert!(end < 9.95 && end > 9.5, "{end}");
-    let mut starts: Vec<String> = r["design"]
-        .as_object()
-        .unwrap()
-        .iter()
-        .map(|(k, v)| format!("{k}={v}"))
-        .collect();
+    let mut starts = assignments(&r["design"]);
     starts.push("delta1=0".into());
     let refs: Vec<&str> = starts.iter().map(String::as_str).collect();
     let t = simulate(dir.path(), "0.01", &refs);
@@ -161,4 +160,59 @@ fn unphysical_designs_are_one_line_errors() {
             "{start}: {err}"
         );
     }
+}
+
+#[test]
+fn the_worst_case_search_reports_its_rounds_and_a_fault_within_the_limits() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = bundled_problem_text("models/spacecraft/problems/case2.toml", "Spacecraft")
+        .replace("rounds = 6", "rounds = 1")
+        .replace("starts = 2", "starts = 1")
+        .replace("iterations = 30", "iterations = 8")
+        .replace("max_iterations = 40", "max_iterations = 4");
+    std::fs::write(dir.path().join("case2.toml"), &text).unwrap();
+    let o = fmusyn(dir.path(), &["design", "case2.toml", "--out", "out"]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        stdout.contains("round 0: E_m -  E_M ") && stdout.contains("round 1: E_m "),
+        "{stdout}"
+    );
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("out/result.json")).unwrap()).unwrap();
+    let wc = &r["worst_case"];
+    let rounds = wc["rounds"].as_array().unwrap();
+    assert_eq!(rounds.len(), 2, "{wc}");
+    let (e_min, e_max) = (
+        rounds[1]["e_min"].as_f64().unwrap(),
+        rounds[1]["e_max"].as_f64().unwrap(),
+    );
+    // Every search starts from the faults already known, so E_M >= E_m.
+    assert!(e_max >= e_min && e_min > 0.0, "{e_min} {e_max}");
+    assert_eq!(wc["fault_index"].as_f64().unwrap(), e_max);
+    // The worst fault meets the limits and gives E_M as the FMU's degradation bound.
+    let mut starts = assignments(&r["design"]);
+    starts.extend(assignments(&wc["worst"]));
+    let refs: Vec<&str> = starts.iter().map(String::as_str).collect();
+    let t = simulate(dir.path(), "0.01", &refs);
+    let tol = 1e-9;
+    assert!(at(&t, "fault_min", 0) >= -0.002 - tol && at(&t, "fault_max", 0) <= 0.002 + tol);
+    assert!(at(&t, "fault_l1", 0) <= 0.045 + tol);
+    assert!(
+        (at(&t, "degradation", 0) - e_max).abs() <= 1e-12 * e_max,
+        "{} vs {e_max}",
+        at(&t, "degradation", 0)
+    );
+    // A worst-case problem designs FMU parameters only.
+    let with_gains = text.replace(
+        "[objective]",
+        "[controller]\ncontrols = [\"u\"]\nmeasured = [\"theta\"]\nkx = [[0.0]]\n\n[objective]",
+    );
+    std::fs::write(dir.path().join("bad.toml"), with_gains).unwrap();
+    let o = fmusyn(dir.path(), &["design", "bad.toml", "--out", "bad"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        o.status.code() == Some(1) && err.contains("bad.toml") && err.contains("leave [controller] out"),
+        "{err}"
+    );
 }

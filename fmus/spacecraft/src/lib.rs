@@ -9,8 +9,9 @@
 
 use fmusyn_export::{Model, ModelInfo, ModelTable, TableBuilder, Variable, export_fmu};
 use spacecraft::{Data, Section, Slew, Structure, degradation, solve, spline};
+use std::collections::HashMap;
 use std::f64::consts::FRAC_PI_2;
-use std::sync::OnceLock;
+use std::sync::{Mutex, OnceLock};
 
 /// Parameters in table order after the spline coefficients.
 const SCALARS: [(&str, f64, &str, &str); 14] = [
@@ -41,7 +42,7 @@ const SCALARS: [(&str, f64, &str, &str); 14] = [
 ];
 
 /// Outputs, after the parameters.
-const OUTPUTS: [(&str, &str, &str); 15] = [
+const OUTPUTS: [(&str, &str, &str); 18] = [
     (
         "theta",
         "rad",
@@ -85,6 +86,13 @@ const OUTPUTS: [(&str, &str, &str); 15] = [
     ("omega1", "rad/s", "First natural frequency, nominal design"),
     ("omega2", "rad/s", "Second natural frequency, nominal design"),
     ("omega3", "rad/s", "Third natural frequency, nominal design"),
+    ("fault_min", "m", "Smallest depth error delta at the 31 nodes"),
+    ("fault_max", "m", "Largest depth error delta at the 31 nodes"),
+    (
+        "fault_l1",
+        "m2",
+        "Integral of |delta| over the span (301-point trapezoidal rule)",
+    ),
 ];
 
 const SCALAR_VR: usize = 12;
@@ -98,7 +106,7 @@ pub struct Spacecraft {
     theta: f64,
     torque: f64,
     /// The time-independent outputs, from `maneuver_time` on.
-    constant: [f64; 12],
+    constant: [f64; 15],
 }
 
 fn whole(name: &str, v: f64, min: f64) -> Result<usize, String> {
@@ -152,6 +160,22 @@ impl Spacecraft {
         }
         (theta + 0.5 * self.theta, rate)
     }
+}
+
+/// The slew of a nominal design, from the cache or from `solve`.
+fn slew_of(key: Vec<u64>, solve: impl FnOnce() -> Result<Slew, String>) -> Result<Slew, String> {
+    static CACHE: OnceLock<Mutex<HashMap<Vec<u64>, Slew>>> = OnceLock::new();
+    let cache = CACHE.get_or_init(Default::default);
+    if let Some(s) = cache.lock().unwrap_or_else(|e| e.into_inner()).get(&key) {
+        return Ok(s.clone());
+    }
+    let slew = solve()?;
+    let mut c = cache.lock().unwrap_or_else(|e| e.into_inner());
+    if c.len() >= 1024 {
+        c.clear();
+    }
+    c.insert(key, slew.clone());
+    Ok(slew)
 }
 
 impl Model for Spacecraft {
@@ -236,16 +260,24 @@ impl Model for Spacecraft {
                 nominal.frequencies.len()
             ));
         }
-        let slew = solve(
-            &nominal.frequencies[..retained],
-            theta,
-            nominal.inertia,
-            torque,
-            None,
-        )?;
+        // Every instance of a search over faults shares the nominal design: solve its slew
+        // once per process (the solve is deterministic, so the cache changes no result).
+        let key: Vec<u64> = values[..6].iter().chain(p).map(|v| v.to_bits()).collect();
+        let slew = slew_of(key, || {
+            solve(
+                &nominal.frequencies[..retained],
+                theta,
+                nominal.inertia,
+                torque,
+                None,
+            )
+        })?;
         let faulty = Structure::new(&d, section, |x| h(x) + spline(&delta, x, l))
             .map_err(|e| format!("faulty structure: {e}"))?;
         let nodes: Vec<f64> = (0..=30).map(|k| 2.0 * h(l * k as f64 / 30.0)).collect();
+        let fault: Vec<f64> = (0..=300)
+            .map(|k| spline(&delta, l * k as f64 / 300.0, l))
+            .collect();
         let omega = |i: usize| nominal.frequencies.get(i).copied().unwrap_or(f64::NAN);
         let constant = [
             slew.time(),
@@ -260,6 +292,18 @@ impl Model for Spacecraft {
             omega(0),
             omega(1),
             omega(2),
+            fault.iter().step_by(10).copied().fold(f64::INFINITY, f64::min),
+            fault
+                .iter()
+                .step_by(10)
+                .copied()
+                .fold(f64::NEG_INFINITY, f64::max),
+            fault
+                .windows(2)
+                .map(|p| 0.5 * (p[0].abs() + p[1].abs()))
+                .sum::<f64>()
+                * l
+                / 300.0,
         ];
         Ok(Spacecraft {
             faulty,

@@ -4,7 +4,7 @@ use super::{IsolationArgs, RunArgs, stop_flag, thread_pool};
 use anyhow::{Result, anyhow, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use orchestrator::design::{
-    Checkpoint, Evaluator, Problem, Record, Stage, Status, TrialFailure, optimize, report,
+    Checkpoint, Evaluator, Problem, Record, Stage, Status, TrialFailure, design_worst_case, optimize, report,
 };
 use orchestrator::fmu::Fmu;
 use serde_json::json;
@@ -106,6 +106,9 @@ pub fn design(a: DesignArgs) -> Result<()> {
     let fmu_sha256 = file_sha256(&problem.fmu)?;
     let at = |e: String| anyhow!("{}: {e}", a.problem.display());
     std::fs::create_dir_all(a.out).map_err(|e| anyhow!("{}: {e}", a.out.display()))?;
+    if problem.worst_case.is_some() {
+        return worst_case(&a, &problem, &fmu);
+    }
     let checkpoint = a.out.join("checkpoint.json");
     let kappa0 = problem.space.get(&problem.controller);
     let mut saved = if a.resume {
@@ -290,6 +293,84 @@ pub fn design(a: DesignArgs) -> Result<()> {
         eprintln!(
             "fmusyn: interrupted; the best design so far is in {}",
             a.out.join("result.json").display()
+        );
+    }
+    Ok(())
+}
+
+/// A design against the worst case over the `[worst_case]` parameters: every round on a
+/// line, the last design's report in `a.out` with the rounds, the worst fault and the gap
+/// in `result.json` (`worst_case`).
+fn worst_case(a: &DesignArgs, problem: &Problem, fmu: &Fmu) -> Result<()> {
+    let at = |e: String| anyhow!("{}: {e}", a.problem.display());
+    if a.resume {
+        bail!(
+            "{}: a worst-case run does not resume; start it again",
+            a.problem.display()
+        );
+    }
+    let wc = problem.worst_case.as_ref().expect("checked by the caller");
+    let names: Vec<&String> = wc.parameters.keys().collect();
+    let stop = stop_flag();
+    let started = Instant::now();
+    let isolation = a.run.isolation.isolation()?;
+    let quiet = a.run.quiet || a.json;
+    let done = thread_pool(a.run.threads)?
+        .install(|| {
+            design_worst_case(problem, fmu, isolation, &stop, |r| {
+                if !quiet {
+                    let em = r.e_min.map_or("-".into(), |v| format!("{v:.6e}"));
+                    let gap = r.gap.map_or("-".into(), |v| format!("{v:.3e}"));
+                    println!(
+                        "round {}: E_m {em}  E_M {:.6e}  E_d {gap}  ({:.1} s)",
+                        r.round,
+                        r.e_max,
+                        started.elapsed().as_secs_f64()
+                    );
+                }
+            })
+        })
+        .map_err(at)?;
+    let last = done.rounds.last().expect("a round");
+    let simulations = done.outcome.history.last().map_or(0, |r| r.simulations);
+    let mut result = report::result_json(
+        &done.problem,
+        &done.outcome,
+        simulations,
+        started.elapsed().as_secs_f64(),
+    );
+    let worst: serde_json::Map<String, serde_json::Value> = names
+        .iter()
+        .zip(&last.worst)
+        .map(|(n, v)| ((*n).clone(), json!(v)))
+        .collect();
+    result["worst_case"] = json!({
+        "rounds": done.rounds, "parameters": names, "worst": worst, "gap": last.gap,
+        "fault_index": last.e_max, "converged": done.converged, "faults_designed_against": done.faults,
+    });
+    let history: Vec<(Stage, Record)> = done
+        .outcome
+        .history
+        .iter()
+        .cloned()
+        .map(|r| (Stage::Nonlinear, r))
+        .collect();
+    report::write_all(a.out, &done.problem, &done.outcome, &history, &result, &[]).map_err(|e| anyhow!(e))?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&result)?);
+    } else if !a.run.quiet {
+        println!(
+            "{}: E_M {:.6e} at the worst fault, E_d {}, {} rounds, {:.1} s; report in {}",
+            if done.converged {
+                "Converged"
+            } else {
+                "Not converged"
+            },
+            last.e_max,
+            last.gap.map_or("-".into(), |g| format!("{g:.3e}")),
+            done.rounds.len() - 1,
+            started.elapsed().as_secs_f64(),
+            a.out.display()
         );
     }
     Ok(())

@@ -9,7 +9,7 @@
 use super::{RunArgs, stop_flag, thread_pool};
 use anyhow::{Result, anyhow, bail};
 use indicatif::{ProgressBar, ProgressStyle};
-use orchestrator::design::{Cell, Checkpoint, Evaluator, Objective, Problem, Stage, Sweep, optimize, report};
+use orchestrator::design::{Cell, Checkpoint, Evaluator, Problem, Stage, Sweep, optimize, report};
 use orchestrator::fmu::Fmu;
 use orchestrator::plot::{SweepSeries, write_sweep_svg};
 use rayon::prelude::*;
@@ -173,8 +173,7 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
         bail!("{file}: no [sweep] section");
     };
     let objective_name = match &base.objective {
-        Some(Objective::Output { name, .. }) => name.clone(),
-        Some(Objective::Response { signal, .. }) => signal.column.clone(),
+        Some(o) => o.label(),
         None => bail!("{file}: a sweep compares objective values, so it needs an [objective]"),
     };
     let fmu = Fmu::open(&base.fmu)?;

@@ -140,8 +140,8 @@ pub struct Evaluator<'a> {
     models: Models<'a>,
     /// One per frequency-domain or stability constraint and variant.
     lti: Vec<LtiCheck>,
-    /// The output objective's index among the linearization's outputs.
-    objective_output: Option<usize>,
+    /// The output objective's terms: index among the linearization's outputs, weight.
+    objective_output: Vec<(usize, f64)>,
     pool: Mutex<Vec<Instance>>,
     /// Isolated mode: the FMU runs in these worker processes, never in this one.
     workers: Option<Arc<Workers>>,
@@ -191,11 +191,14 @@ impl<'a> Evaluator<'a> {
                 ev.lti.push(LtiCheck::new(k, i, v, model.linearization(), c)?);
             }
         }
-        if let Some(Objective::Output { name, variant }) = &problem.objective {
-            let model = ev.model(variant, &kappa0)?;
-            let index = model.linearization().outputs.iter().position(|o| o == name);
-            ev.objective_output =
-                Some(index.ok_or_else(|| format!("objective: '{name}' is not an output of {file}"))?);
+        if let Some(Objective::Output { terms, variants }) = &problem.objective {
+            let model = ev.model(&variants[0], &kappa0)?;
+            let outputs = &model.linearization().outputs;
+            for (name, weight) in terms {
+                let index = outputs.iter().position(|o| o == name);
+                let index = index.ok_or_else(|| format!("objective: '{name}' is not an output of {file}"))?;
+                ev.objective_output.push((index, *weight));
+            }
         }
         Ok(ev)
     }
@@ -244,7 +247,7 @@ impl<'a> Evaluator<'a> {
             linear: problem.scenarios.iter().map(|s| s.linearized).collect(),
             models: Models::new(fmu, &problem.variants, &problem.frozen_states, None),
             lti: Vec::new(),
-            objective_output: None,
+            objective_output: Vec::new(),
             pool: Mutex::new(Vec::new()),
             workers: None,
             simulations: AtomicUsize::new(0),
@@ -343,11 +346,20 @@ impl<'a> Evaluator<'a> {
             Some(obj @ Objective::Response { scenario, .. }) => {
                 Some(objective_value(obj, &responses[*scenario])? / scale)
             }
-            Some(Objective::Output { variant, .. }) => {
-                let index = self.objective_output.expect("resolved in new");
-                Some(self.model(variant, kappa)?.linearization().y0[index] / scale)
+            Some(Objective::Output { variants, .. }) => {
+                let mut worst = f64::NEG_INFINITY;
+                for v in variants {
+                    worst = worst.max(self.output_objective(v, kappa)?);
+                }
+                Some(worst / scale)
             }
         })
+    }
+
+    /// The weighted outputs of the output objective in `variant` at `kappa` (unscaled).
+    pub fn output_objective(&self, variant: &str, kappa: &[f64]) -> Result<f64, String> {
+        let y0 = self.model(variant, kappa)?.linearization().y0.clone();
+        Ok(self.objective_output.iter().map(|&(i, w)| w * y0[i]).sum())
     }
 
     fn point(&self, kappa: &[f64], responses: Vec<Trajectory>) -> Result<Point, String> {
@@ -591,20 +603,35 @@ impl<'a> Evaluator<'a> {
                     })
                     .collect::<Result<Vec<_>, String>>()?,
             ),
-            Some(Objective::Output { .. }) => {
-                // Gains do not move an operating-point output; parameters do (each
-                // perturbed design linearized again, in parallel).
-                let mut grad = vec![0.0; kappa.len()];
-                let at = |k: &[f64]| self.objective(k, &[]).map(|v| v.expect("an objective"));
-                let slopes = self
-                    .parameter_steps(kappa)
+            Some(Objective::Output { variants, .. }) => {
+                // One piece per variant (the objective is their largest value). Gains do
+                // not move an operating-point output; parameters do (each perturbed design
+                // linearized again, in parallel).
+                let scale = self.problem.objective_scale;
+                let steps = self.parameter_steps(kappa);
+                let jobs: Vec<(usize, usize)> = (0..variants.len())
+                    .flat_map(|v| (0..steps.len()).map(move |k| (v, k)))
+                    .collect();
+                let slopes = jobs
                     .into_par_iter()
-                    .map(|(j, plus, minus, width)| Ok((j, (at(&plus)? - at(&minus)?) / width)))
+                    .map(|(v, k)| {
+                        let (j, plus, minus, width) = &steps[k];
+                        let at = |k: &[f64]| self.output_objective(&variants[v], k).map(|y| y / scale);
+                        Ok((v, *j, (at(plus)? - at(minus)?) / width))
+                    })
                     .collect::<Result<Vec<_>, String>>()?;
-                for (j, slope) in slopes {
-                    grad[j] = slope;
+                for (v, name) in variants.iter().enumerate() {
+                    let mut grad = vec![0.0; kappa.len()];
+                    for &(_, j, slope) in slopes.iter().filter(|(w, _, _)| *w == v) {
+                        grad[j] = slope;
+                    }
+                    pieces.push(Piece {
+                        value: self.output_objective(name, kappa)? / scale,
+                        grad,
+                        hard: false,
+                    });
                 }
-                Some(grad)
+                None
             }
         };
         if let Some(grad) = grad {

@@ -19,6 +19,7 @@ pub mod report;
 mod space;
 mod sweep;
 mod tangent;
+mod worst_case;
 
 pub use envelope::{Violation, signal_values};
 pub use evaluate::{Evaluator, Piece, Point, Sensitivities};
@@ -30,3 +31,4 @@ pub use problem::{Envelope, Metric, Objective, ObjectiveKind, Options, Problem, 
 pub use space::{DesignSpace, DesignVar, Gain, Target};
 pub use sweep::{Axis, Cell, Sweep};
 pub use tangent::{Row, Tangent, model_rows, model_value, solve};
+pub use worst_case::{Round, WorstCase, WorstCaseOutcome, design_worst_case};

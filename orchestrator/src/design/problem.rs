@@ -7,6 +7,7 @@
 use super::lti_constraint::{AbscissaSpec, LtiConstraint, NormSpec};
 use super::space::DesignSpace;
 use super::sweep::{Sweep, SweepSpec};
+use super::worst_case::WorstCase;
 use crate::controller::{Controller, ControllerFile, one_line};
 use crate::signal::{Signal, SignalSpec};
 use crate::simulate::Setup;
@@ -43,6 +44,8 @@ pub struct ProblemFile {
     pub options: Options,
     /// Designs over a grid of constraint bounds (`fmusyn sweep`).
     pub sweep: Option<SweepSpec>,
+    /// Design against the worst case over fault parameters.
+    pub worst_case: Option<WorstCase>,
 }
 
 /// `[objective]`: a functional of one signal of one scenario, or an FMU output at a
@@ -53,14 +56,26 @@ pub struct ObjectiveSpec {
     pub scenario: Option<String>,
     pub signal: Option<String>,
     pub kind: Option<ObjectiveKind>,
-    /// An FMU output after initialization, instead of a scenario's signal.
-    pub output: Option<String>,
+    /// An FMU output after initialization, or a weighted sum of outputs
+    /// (`{ name = weight, ... }`), instead of a scenario's signal.
+    pub output: Option<OutputSpec>,
     /// With `output`: the plant variant (default `"nominal"`).
     pub variant: Option<String>,
+    /// With `output`, instead of `variant`: the largest value over these variants (a
+    /// worst case over a finite set).
+    pub variants: Option<Vec<String>>,
     /// The objective is divided by this (default 1). The progress function compares
     /// objective changes with constraint violations (relative for frequency-domain
     /// constraints), so an objective in the thousands wants a scale of that order.
     pub scale: Option<f64>,
+}
+
+/// `objective.output`: one FMU output, or outputs with weights.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(untagged)]
+pub enum OutputSpec {
+    One(String),
+    Weighted(BTreeMap<String, f64>),
 }
 
 /// What is minimized.
@@ -82,8 +97,23 @@ pub enum Objective {
         signal: SignalRef,
         kind: ObjectiveKind,
     },
-    /// An FMU output at the operating point of a variant (read off its linearization).
-    Output { name: String, variant: String },
+    /// A weighted sum of FMU outputs at the operating point (read off the linearization),
+    /// the largest over the variants.
+    Output {
+        terms: Vec<(String, f64)>,
+        variants: Vec<String>,
+    },
+}
+
+impl Objective {
+    /// A short name for reports: the output, or `objective` for a combination.
+    pub fn label(&self) -> String {
+        match self {
+            Objective::Output { terms, .. } if terms.len() == 1 && terms[0].1 == 1.0 => terms[0].0.clone(),
+            Objective::Response { signal, .. } => signal.column.clone(),
+            Objective::Output { .. } => "objective".into(),
+        }
+    }
 }
 
 /// `[plant]`: the FMU (path relative to the problem file), start values, named variants.
@@ -316,6 +346,8 @@ pub struct Problem {
     pub options: Options,
     /// The `[sweep]` section, if any.
     pub sweep: Option<Sweep>,
+    /// The `[worst_case]` section, if any.
+    pub worst_case: Option<WorstCase>,
 }
 
 /// Sorts `A2` before `A10`: the name with its trailing number as a number.
@@ -500,19 +532,34 @@ impl Problem {
                 scenario: None,
                 signal: None,
                 kind: None,
-                output: Some(name),
+                output: Some(output),
                 variant,
+                variants: listed,
                 ..
-            }) => Some(Objective::Output {
-                name: name.clone(),
-                variant: variant.clone().unwrap_or_else(|| "nominal".into()),
-            }),
+            }) => {
+                let terms: Vec<(String, f64)> = match output {
+                    OutputSpec::One(name) => vec![(name.clone(), 1.0)],
+                    OutputSpec::Weighted(m) => m.iter().map(|(k, v)| (k.clone(), *v)).collect(),
+                };
+                if terms.is_empty() || terms.iter().any(|(_, w)| !w.is_finite()) {
+                    return Err("objective.output: give at least one output, with finite weights".into());
+                }
+                let variants = match (variant, listed) {
+                    (Some(_), Some(_)) => return Err("objective: give variant or variants, not both".into()),
+                    (_, Some(v)) if v.is_empty() => return Err("objective.variants is empty".into()),
+                    (_, Some(v)) => v.clone(),
+                    (Some(v), None) => vec![v.clone()],
+                    (None, None) => vec!["nominal".into()],
+                };
+                Some(Objective::Output { terms, variants })
+            }
             Some(ObjectiveSpec {
                 scenario: Some(scenario),
                 signal: Some(signal),
                 kind: Some(kind),
                 output: None,
                 variant: None,
+                variants: None,
                 ..
             }) => {
                 let scenario = scenarios
@@ -562,10 +609,10 @@ impl Problem {
         if !(objective_scale > 0.0 && objective_scale.is_finite()) {
             return Err(format!("objective.scale must be positive, not {objective_scale}"));
         }
-        if let Some(Objective::Output { variant, .. }) = &objective
-            && !variants.contains_key(variant)
+        if let Some(Objective::Output { variants: used, .. }) = &objective
+            && let Some(v) = used.iter().find(|v| !variants.contains_key(*v))
         {
-            return Err(format!("objective: no plant variant '{variant}'"));
+            return Err(format!("objective: no plant variant '{v}'"));
         }
         if scenarios.is_empty() && lti.is_empty() {
             return Err("nothing to design for: no [[scenario]] and no [[abscissa]], [[hinf]], [[h2]] or [[variance]]".into());
@@ -579,6 +626,11 @@ impl Problem {
             }
         }
         let sweep = file.sweep.as_ref().map(|s| Sweep::new(s, &lti)).transpose()?;
+        if let Some(wc) = &file.worst_case {
+            let designed: Vec<String> = file.plant.design.keys().cloned().collect();
+            let output = matches!(objective, Some(Objective::Output { .. }));
+            wc.check(&designed, file.controller.is_some(), output)?;
+        }
         Ok(Problem {
             path: path.to_path_buf(),
             fmu: base.join(&file.plant.fmu),
@@ -597,6 +649,7 @@ impl Problem {
             frozen_states: file.plant.frozen_states,
             options: file.options,
             sweep,
+            worst_case: file.worst_case,
         })
     }
 
