@@ -1,7 +1,7 @@
 //! `cargo bench -p fmusyn-tests --bench design_spacecraft`: Case 1 of seed 000
 //! (`models/spacecraft/problems/case1.toml`, the flange depth for the shortest slew) on
 //! the Spacecraft FMU, one run each on 1 and 2 worker threads: wall time, iterations,
-//! simulations, and the share of the time-optimal slew solves (FMU initializations).
+//! simulations and simulation time, each on a fresh copy of the FMU.
 
 use fmusyn_tests::{fmu, workspace};
 use orchestrator::design::{Checkpoint, Evaluator, Problem, optimize};
@@ -19,7 +19,6 @@ fn main() {
     let path = dir.path().join("case1.toml");
     std::fs::write(&path, text).unwrap();
     let p = Problem::load(&path).unwrap();
-    let fmu = Fmu::open(&p.fmu).unwrap();
     let lower: Vec<f64> = p.space.vars.iter().map(|v| v.lower).collect();
     let upper: Vec<f64> = p.space.vars.iter().map(|v| v.upper).collect();
     let kappa0 = p.space.get(&p.controller);
@@ -33,7 +32,10 @@ fn main() {
             .num_threads(threads)
             .build()
             .unwrap();
-        let ev = Evaluator::new(&p, &fmu).unwrap();
+        // A fresh unpacked copy of the FMU per run: its library, and so its cache of
+        // solved slews, starts empty.
+        let copy = Fmu::open(&p.fmu).unwrap();
+        let ev = Evaluator::new(&p, &copy).unwrap();
         let from = Checkpoint::start(kappa0.clone(), p.options.delta);
         let stop = AtomicBool::new(false);
         let o = pool
