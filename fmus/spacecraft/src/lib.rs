@@ -8,7 +8,7 @@
 //! the FMU has no continuous states. Time 0 is the start of the maneuver.
 
 use fmusyn_export::{Model, ModelInfo, ModelTable, TableBuilder, Variable, export_fmu};
-use spacecraft::{Data, Section, Slew, Structure, degradation, solve, spline};
+use spacecraft::{Data, Section, Slew, Structure, degradation, solve, spline, state_at};
 use std::collections::HashMap;
 use std::f64::consts::FRAC_PI_2;
 use std::sync::{Mutex, OnceLock};
@@ -121,43 +121,9 @@ fn whole(name: &str, v: f64, min: f64) -> Result<usize, String> {
 impl Spacecraft {
     /// Hub attitude (rad, from the start) and rate at time `t` (s from the start).
     fn attitude(&self, t: f64) -> (f64, f64) {
-        let s = &self.faulty;
-        let j = s.inertia;
-        let points = self.slew.breakpoints();
-        let tau = t - self.slew.half_time; // from mid-maneuver
-        let (mut x1, mut x2) = (-0.5 * self.theta, 0.0);
-        let mut modes = vec![(0.0, 0.0); s.frequencies.len()];
-        let mut from = points[0];
-        let mut advance = |to: f64, u: f64, x1: &mut f64, x2: &mut f64, modes: &mut Vec<(f64, f64)>| {
-            let dt = to - from;
-            *x1 += *x2 * dt + 0.5 * u / j * dt * dt;
-            *x2 += u / j * dt;
-            for ((x3, x4), (&w, &b)) in modes.iter_mut().zip(s.frequencies.iter().zip(&s.influence)) {
-                let centre = b * u / w;
-                let (c, sn) = ((w * dt).cos(), (w * dt).sin());
-                let d = *x3 - centre;
-                *x3 = centre + d * c + *x4 * sn;
-                *x4 = -d * sn + *x4 * c;
-            }
-            from = to;
-        };
-        for pair in points.windows(2) {
-            let u = self.torque * self.slew.sign(0.5 * (pair[0] + pair[1]));
-            if tau <= pair[1] {
-                advance(tau.max(pair[0]), u, &mut x1, &mut x2, &mut modes);
-                break;
-            }
-            advance(pair[1], u, &mut x1, &mut x2, &mut modes);
-        }
-        if tau > self.slew.half_time {
-            advance(tau, 0.0, &mut x1, &mut x2, &mut modes);
-        }
-        // Eq. (6): theta = x1 + sum beta w x3, theta' = x2 + sum beta w^2 x4.
-        let (mut theta, mut rate) = (x1, x2);
-        for ((x3, x4), (&w, &b)) in modes.iter().zip(s.frequencies.iter().zip(&s.influence)) {
-            theta += b * w * x3;
-            rate += b * w * w * x4;
-        }
+        let tau = t - self.slew.half_time;
+        let state = state_at(&self.faulty, &self.slew, self.theta, self.torque, tau);
+        let (theta, rate) = state.attitude(&self.faulty);
         (theta + 0.5 * self.theta, rate)
     }
 }

@@ -14,33 +14,59 @@ pub struct EndState {
     pub modes: Vec<(f64, f64)>,
 }
 
-/// Propagates the state from rest at `x1 = -theta/2` through the bang-bang torque of `slew`
-/// (amplitude `torque`) on `structure`, exactly (each interval of constant torque in
-/// closed form).
-pub fn end_state(structure: &Structure, slew: &Slew, theta: f64, torque: f64) -> EndState {
-    let j = structure.inertia;
-    let (mut x1, mut x2) = (-0.5 * theta, 0.0);
-    let mut modes = vec![(0.0, 0.0); structure.frequencies.len()];
-    let points = slew.breakpoints();
-    for pair in points.windows(2) {
-        let (a, b) = (pair[0], pair[1]);
-        let dt = b - a;
-        let u = torque * slew.sign(0.5 * (a + b));
-        x1 += x2 * dt + 0.5 * u / j * dt * dt;
-        x2 += u / j * dt;
-        for ((x3, x4), (&w, &beta)) in modes
-            .iter_mut()
-            .zip(structure.frequencies.iter().zip(&structure.influence))
-        {
-            // x3' = w x4, x4' = -w x3 + beta u: a rotation about (beta u / w, 0).
+impl EndState {
+    /// Advances the state by `dt` under the constant torque `u`, exactly: the rigid mode
+    /// as a double integrator, each flexible mode (`x3' = w x4`, `x4' = -w x3 + beta u`) as
+    /// a rotation about `(beta u / w, 0)`.
+    fn advance(&mut self, s: &Structure, u: f64, dt: f64) {
+        let j = s.inertia;
+        self.x1 += self.x2 * dt + 0.5 * u / j * dt * dt;
+        self.x2 += u / j * dt;
+        for ((x3, x4), (&w, &beta)) in self.modes.iter_mut().zip(s.frequencies.iter().zip(&s.influence)) {
             let centre = beta * u / w;
-            let (c, s) = ((w * dt).cos(), (w * dt).sin());
+            let (c, sn) = ((w * dt).cos(), (w * dt).sin());
             let d = *x3 - centre;
-            *x3 = centre + d * c + *x4 * s;
-            *x4 = -d * s + *x4 * c;
+            *x3 = centre + d * c + *x4 * sn;
+            *x4 = -d * sn + *x4 * c;
         }
     }
-    EndState { x1, x2, modes }
+
+    /// Hub attitude and rate of eq. (6): `x1 + sum beta w x3`, `x2 + sum beta w^2 x4`
+    /// (rad from mid-maneuver's `0`, where the slew starts at `-theta/2`).
+    pub fn attitude(&self, s: &Structure) -> (f64, f64) {
+        let (mut theta, mut rate) = (self.x1, self.x2);
+        for ((x3, x4), (&w, &b)) in self.modes.iter().zip(s.frequencies.iter().zip(&s.influence)) {
+            theta += b * w * x3;
+            rate += b * w * w * x4;
+        }
+        (theta, rate)
+    }
+}
+
+/// The state at `tau` seconds from mid-maneuver, from rest at `x1 = -theta/2` at `-T`,
+/// through the bang-bang torque of `slew` (amplitude `torque`) on `structure` and free
+/// motion after `T`, exactly.
+pub fn state_at(structure: &Structure, slew: &Slew, theta: f64, torque: f64, tau: f64) -> EndState {
+    let mut x = EndState {
+        x1: -0.5 * theta,
+        x2: 0.0,
+        modes: vec![(0.0, 0.0); structure.frequencies.len()],
+    };
+    for pair in slew.breakpoints().windows(2) {
+        let u = torque * slew.sign(0.5 * (pair[0] + pair[1]));
+        if tau <= pair[1] {
+            x.advance(structure, u, (tau - pair[0]).max(0.0));
+            return x;
+        }
+        x.advance(structure, u, pair[1] - pair[0]);
+    }
+    x.advance(structure, 0.0, tau - slew.half_time);
+    x
+}
+
+/// The state at the end of the maneuver (see [`state_at`]).
+pub fn end_state(structure: &Structure, slew: &Slew, theta: f64, torque: f64) -> EndState {
+    state_at(structure, slew, theta, torque, slew.half_time)
 }
 
 /// The performance degradation `theta_e` of eq. (17), rad: the worst attitude error

@@ -8,7 +8,7 @@ mod degradation;
 mod slew;
 mod structure;
 
-pub use degradation::{EndState, attitude_error, degradation, end_state};
+pub use degradation::{EndState, attitude_error, degradation, end_state, state_at};
 pub use slew::{STARTS, Slew, solutions, solve};
 pub use structure::{Data, Section, Structure, spline};
 
