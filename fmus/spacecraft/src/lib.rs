@@ -128,20 +128,28 @@ impl Spacecraft {
     }
 }
 
-/// The slew of a nominal design, from the cache or from `solve`.
-fn slew_of(key: Vec<u64>, solve: impl FnOnce() -> Result<Slew, String>) -> Result<Slew, String> {
-    static CACHE: OnceLock<Mutex<HashMap<Vec<u64>, Slew>>> = OnceLock::new();
+/// A nominal design (no fault) and its time-optimal slew.
+#[derive(Clone)]
+struct Nominal {
+    structure: Structure,
+    slew: Slew,
+}
+
+/// The nominal design of `key` (the bits of its parameters), from the cache or from
+/// `build`.
+fn nominal_of(key: Vec<u64>, build: impl FnOnce() -> Result<Nominal, String>) -> Result<Nominal, String> {
+    static CACHE: OnceLock<Mutex<HashMap<Vec<u64>, Nominal>>> = OnceLock::new();
     let cache = CACHE.get_or_init(Default::default);
-    if let Some(s) = cache.lock().unwrap_or_else(|e| e.into_inner()).get(&key) {
-        return Ok(s.clone());
+    if let Some(n) = cache.lock().unwrap_or_else(|e| e.into_inner()).get(&key) {
+        return Ok(n.clone());
     }
-    let slew = solve()?;
+    let nominal = build()?;
     let mut c = cache.lock().unwrap_or_else(|e| e.into_inner());
     if c.len() >= 1024 {
         c.clear();
     }
-    c.insert(key, slew.clone());
-    Ok(slew)
+    c.insert(key, nominal.clone());
+    Ok(nominal)
 }
 
 impl Model for Spacecraft {
@@ -219,24 +227,29 @@ impl Model for Spacecraft {
         }
         let l = d.length;
         let h = |x: f64| spline(&xi, x, l);
-        let nominal = Structure::new(&d, section, h).map_err(|e| format!("nominal design: {e}"))?;
-        if retained > nominal.frequencies.len() {
-            return Err(format!(
-                "retained_modes {retained} exceeds the {} modes of the model",
-                nominal.frequencies.len()
-            ));
-        }
-        // Every instance of a search over faults shares the nominal design: solve its slew
-        // once per process (the solve is deterministic, so the cache changes no result).
+        // Every instance of a search over faults shares the nominal design: build it and
+        // solve its slew once per process (both are deterministic, so the cache changes no
+        // result).
         let key: Vec<u64> = values[..6].iter().chain(p).map(|v| v.to_bits()).collect();
-        let slew = slew_of(key, || {
-            solve(
-                &nominal.frequencies[..retained],
+        let Nominal {
+            structure: nominal,
+            slew,
+        } = nominal_of(key, || {
+            let structure = Structure::new(&d, section, h).map_err(|e| format!("nominal design: {e}"))?;
+            if retained > structure.frequencies.len() {
+                return Err(format!(
+                    "retained_modes {retained} exceeds the {} modes of the model",
+                    structure.frequencies.len()
+                ));
+            }
+            let slew = solve(
+                &structure.frequencies[..retained],
                 theta,
-                nominal.inertia,
+                structure.inertia,
                 torque,
                 None,
-            )
+            )?;
+            Ok(Nominal { structure, slew })
         })?;
         let faulty = Structure::new(&d, section, |x| h(x) + spline(&delta, x, l))
             .map_err(|e| format!("faulty structure: {e}"))?;
