@@ -155,6 +155,11 @@ impl<'a> Evaluator<'a> {
         Self::build(problem, fmu, false, None)
     }
 
+    /// The problem evaluated.
+    pub fn problem(&self) -> &'a Problem {
+        self.problem
+    }
+
     /// Every scenario on the FMU's linearization (the linear design stage).
     pub fn linear(problem: &'a Problem, fmu: &'a Fmu) -> Result<Self, String> {
         Self::build(problem, fmu, true, None)

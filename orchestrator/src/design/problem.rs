@@ -4,6 +4,7 @@
 //! errors (a signal that is not a variable of the FMU, a bound on an unknown gain) name
 //! the key, and the line where the file has a position for it.
 
+use super::linear_constraint::{LinearConstraint, LinearConstraintSpec, resolve};
 use super::lti_constraint::{AbscissaSpec, LtiConstraint, NormSpec};
 use super::space::DesignSpace;
 use super::sweep::{Sweep, SweepSpec};
@@ -46,6 +47,9 @@ pub struct ProblemFile {
     pub sweep: Option<SweepSpec>,
     /// Design against the worst case over fault parameters.
     pub worst_case: Option<WorstCase>,
+    /// Linear inequality constraints on the design (or worst-case) variables.
+    #[serde(default, rename = "linear_constraint")]
+    pub linear_constraints: Vec<LinearConstraintSpec>,
 }
 
 /// `[objective]`: a functional of one signal of one scenario, or an FMU output at a
@@ -348,6 +352,8 @@ pub struct Problem {
     pub sweep: Option<Sweep>,
     /// The `[worst_case]` section, if any.
     pub worst_case: Option<WorstCase>,
+    /// The linear constraints on the design variables, one per row.
+    pub linear_constraints: Vec<LinearConstraint>,
 }
 
 /// Sorts `A2` before `A10`: the name with its trailing number as a number.
@@ -631,6 +637,20 @@ impl Problem {
             let output = matches!(objective, Some(Objective::Output { .. }));
             wc.check(&designed, file.controller.is_some(), output)?;
         }
+        // Rows over worst-case parameters belong to the fault searches, which check them.
+        let faults: Vec<&str> = file
+            .worst_case
+            .iter()
+            .flat_map(|wc| wc.parameters.keys().map(String::as_str))
+            .collect();
+        let names: Vec<&str> = space.vars.iter().map(|v| v.name.as_str()).collect();
+        let (fault_rows, design_rows): (Vec<_>, Vec<_>) = file
+            .linear_constraints
+            .iter()
+            .cloned()
+            .partition(|s| !faults.is_empty() && s.only_in(&faults));
+        resolve(&fault_rows, &faults)?;
+        let linear_constraints = resolve(&design_rows, &names)?;
         Ok(Problem {
             path: path.to_path_buf(),
             fmu: base.join(&file.plant.fmu),
@@ -650,6 +670,7 @@ impl Problem {
             options: file.options,
             sweep,
             worst_case: file.worst_case,
+            linear_constraints,
         })
     }
 

@@ -4,6 +4,7 @@
 //! minimize    t + delta/2 |h|^2
 //! subject to  c_i + grad_i . h <= t     for every piece i
 //!             lower - kappa <= h <= upper - kappa
+//!             a_j . h <= b_j                 for every linear constraint
 //! ```
 //!
 //! with `c_i = phi_i - f - mu g+` for soft pieces (objective branch of the progress
@@ -11,7 +12,9 @@
 
 use super::evaluate::Piece;
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
+use clarabel::solver::{
+    DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus,
+};
 
 /// One row `c + grad . h` of the tangent model.
 #[derive(Clone, Debug, PartialEq)]
@@ -63,15 +66,44 @@ pub struct Tangent {
     pub multipliers: Vec<f64>,
 }
 
+/// `A x <= b` in Clarabel's form from rows of `(column, value)` entries and their bound.
+pub(super) fn constraint_matrix(rows: &[(Vec<(usize, f64)>, f64)], n: usize) -> (CscMatrix<f64>, Vec<f64>) {
+    let (mut colptr, mut rowval, mut nzval) = (vec![0usize], Vec::new(), Vec::new());
+    for col in 0..n {
+        for (i, (entries, _)) in rows.iter().enumerate() {
+            if let Some(&(_, v)) = entries.iter().find(|(c, _)| *c == col) {
+                rowval.push(i);
+                nzval.push(v);
+            }
+        }
+        colptr.push(rowval.len());
+    }
+    let b = rows.iter().map(|(_, b)| *b).collect();
+    (CscMatrix::new(rows.len(), n, colptr, rowval, nzval), b)
+}
+
+/// Clarabel's settings for the small dense QPs of the design loop: quiet, tight tolerances.
+pub(super) fn tight_settings() -> Result<DefaultSettings<f64>, String> {
+    DefaultSettingsBuilder::default()
+        .verbose(false)
+        .tol_gap_abs(1e-12)
+        .tol_gap_rel(1e-12)
+        .tol_feas(1e-12)
+        .build()
+        .map_err(|e| format!("QP settings: {e:?}"))
+}
+
 /// Solves the tangent program `min t + h^T (delta I + B) h / 2` over the rows; `metric`
-/// is `B` (row-major `q x q`, symmetric positive semidefinite; empty for none) and
-/// `lower`/`upper` bound `h` (may be infinite).
+/// is `B` (row-major `q x q`, symmetric positive semidefinite; empty for none),
+/// `lower`/`upper` bound `h` (may be infinite) and every `(a, b)` of `halfspaces` is a
+/// constraint `a . h <= b`.
 pub fn solve(
     rows: &[Row],
     delta: f64,
     metric: &[f64],
     lower: &[f64],
     upper: &[f64],
+    halfspaces: &[(Vec<f64>, f64)],
 ) -> Result<Tangent, String> {
     let q = lower.len();
     let n = q + 1;
@@ -90,6 +122,14 @@ pub fn solve(
             (entries, -r.c)
         })
         .collect();
+    for (a, b) in halfspaces {
+        let entries = a
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| **v != 0.0)
+            .map(|(j, v)| (j + 1, *v));
+        a_rows.push((entries.collect(), *b));
+    }
     for j in 0..q {
         if upper[j].is_finite() {
             a_rows.push((vec![(j + 1, 1.0)], upper[j]));
@@ -98,19 +138,8 @@ pub fn solve(
             a_rows.push((vec![(j + 1, -1.0)], -lower[j]));
         }
     }
-    let m = a_rows.len();
-    let (mut colptr, mut rowval, mut nzval) = (vec![0usize], Vec::new(), Vec::new());
-    for col in 0..n {
-        for (i, (entries, _)) in a_rows.iter().enumerate() {
-            if let Some(&(_, v)) = entries.iter().find(|(c, _)| *c == col) {
-                rowval.push(i);
-                nzval.push(v);
-            }
-        }
-        colptr.push(rowval.len());
-    }
-    let a = CscMatrix::new(m, n, colptr, rowval, nzval);
-    let b: Vec<f64> = a_rows.iter().map(|(_, b)| *b).collect();
+    let (a, b) = constraint_matrix(&a_rows, n);
+    let m = b.len();
     // Upper triangle of P = blkdiag(0, delta I + B), column by column.
     let (mut pcol, mut prow, mut pval) = (vec![0usize, 0], Vec::new(), Vec::new());
     for j in 0..q {
@@ -127,13 +156,7 @@ pub fn solve(
     let p = CscMatrix::new(n, n, pcol, prow, pval);
     let mut lin = vec![0.0; n];
     lin[0] = 1.0;
-    let settings = DefaultSettingsBuilder::default()
-        .verbose(false)
-        .tol_gap_abs(1e-12)
-        .tol_gap_rel(1e-12)
-        .tol_feas(1e-12)
-        .build()
-        .map_err(|e| format!("QP settings: {e:?}"))?;
+    let settings = tight_settings()?;
     let cones = [NonnegativeConeT(m)];
     let mut solver =
         DefaultSolver::new(&p, &lin, &a, &b, &cones, settings).map_err(|e| format!("QP setup: {e:?}"))?;
@@ -189,7 +212,7 @@ mod tests {
         let inf = [f64::INFINITY; 2];
         let r = rows();
         let delta = 2.0;
-        let sol = solve(&r, delta, &[], &inf.map(|x: f64| -x), &inf).unwrap();
+        let sol = solve(&r, delta, &[], &inf.map(|x: f64| -x), &inf, &[]).unwrap();
         let lam = &sol.multipliers;
         assert!((lam.iter().sum::<f64>() - 1.0).abs() < 1e-8, "{lam:?}");
         for j in 0..2 {
@@ -212,8 +235,24 @@ mod tests {
             c: 0.0,
             grad: vec![-1.0],
         }];
-        let sol = solve(&r, 1e-3, &[], &[-0.2], &[0.25]).unwrap();
+        let sol = solve(&r, 1e-3, &[], &[-0.2], &[0.25], &[]).unwrap();
         assert!((sol.h[0] - 0.25).abs() < 1e-7, "{:?}", sol.h);
+    }
+
+    #[test]
+    fn halfspaces_limit_the_step() {
+        // Descent along x + y, cut by x + 2 y <= 0.1: the step ends on the cut.
+        let r = vec![Row {
+            c: 0.0,
+            grad: vec![-1.0, -1.0],
+        }];
+        let inf = [f64::INFINITY; 2];
+        let cut = [(vec![1.0, 2.0], 0.1)];
+        let sol = solve(&r, 1e-2, &[], &[-1.0, -1.0], &inf, &cut).unwrap();
+        let on_cut = sol.h[0] + 2.0 * sol.h[1];
+        assert!((on_cut - 0.1).abs() < 1e-7, "{:?}", sol.h);
+        let free = solve(&r, 1e-2, &[], &[-1.0, -1.0], &inf, &[]).unwrap();
+        assert!(free.h[0] + 2.0 * free.h[1] > 0.2, "{:?}", free.h);
     }
 
     #[test]

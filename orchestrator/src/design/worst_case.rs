@@ -11,8 +11,8 @@
 //! Both the search and the designs are ordinary problems, written as TOML from the problem
 //! file's own text and solved by [`optimize`]: the search maximizes `Gamma` over the fault
 //! parameters from several starts with the `[worst_case.limits]` as hard constraints on FMU
-//! outputs (e.g. a pointwise box and an L1 budget on the fault), the design's own scenarios
-//! and bounds dropped.
+//! outputs (e.g. an L1 budget on the fault) and the `[[linear_constraint]]` rows over the
+//! fault parameters (e.g. a pointwise box), the design's own scenarios and bounds dropped.
 
 use super::evaluate::Evaluator;
 use super::isolation::Isolation;
@@ -33,8 +33,8 @@ pub struct WorstCase {
     /// FMU outputs held within `[lower, upper]` during the search.
     #[serde(default)]
     pub limits: BTreeMap<String, [f64; 2]>,
-    /// Starts of each search: the worst faults found so far, the fault-free point, then
-    /// seeded random points of the box (default 4 in all).
+    /// Seeded random starts of each search, besides the worst faults found so far and the
+    /// fault-free point (default 2).
     #[serde(default = "default_starts")]
     pub starts: usize,
     /// Stop when `E_d` is below this (default 1e-3).
@@ -59,7 +59,7 @@ fn default_spread() -> f64 {
 }
 
 fn default_starts() -> usize {
-    4
+    2
 }
 fn default_tolerance() -> f64 {
     1e-3
@@ -97,8 +97,8 @@ impl WorstCase {
                 "worst_case.parameters: {name} is a design variable in plant.design"
             ));
         }
-        if self.starts == 0 || self.rounds == 0 || self.tolerance.is_nan() || self.tolerance < 0.0 {
-            return Err("worst_case: starts and rounds must be positive, tolerance not negative".into());
+        if self.rounds == 0 || self.tolerance.is_nan() || self.tolerance < 0.0 {
+            return Err("worst_case: rounds must be positive, tolerance not negative".into());
         }
         Ok(())
     }
@@ -152,6 +152,18 @@ fn source(base: &Problem) -> Result<Table, String> {
     Ok(t)
 }
 
+/// Keeps the `[[linear_constraint]]` rows over the fault parameters (`faults`) or over the
+/// design variables (`!faults`).
+fn keep_linear(t: &mut Table, wc: &WorstCase, faults: bool) {
+    if let Some(Value::Array(rows)) = t.get_mut("linear_constraint") {
+        rows.retain(|row| {
+            let terms = row.get("terms").and_then(Value::as_table);
+            let on_faults = terms.is_some_and(|t| t.keys().all(|k| wc.parameters.contains_key(k)));
+            on_faults == faults
+        });
+    }
+}
+
 fn parse(base: &Problem, t: Table) -> Result<Problem, String> {
     let text = toml::to_string(&t).map_err(|e| e.to_string())?;
     let mut p = Problem::from_text(&base.path, &text)?;
@@ -163,6 +175,7 @@ fn parse(base: &Problem, t: Table) -> Result<Problem, String> {
 /// `start`, `-Gamma` minimized, the limits as the only (hard) constraints.
 fn search_problem(base: &Problem, wc: &WorstCase, kappa: &[f64], start: &[f64]) -> Result<Problem, String> {
     let mut t = source(base)?;
+    keep_linear(&mut t, wc, true);
     for key in ["scenario", "abscissa", "hinf", "h2", "variance"] {
         t.remove(key);
     }
@@ -220,6 +233,7 @@ fn search_problem(base: &Problem, wc: &WorstCase, kappa: &[f64], start: &[f64]) 
 /// largest value.
 fn design_problem(base: &Problem, wc: &WorstCase, faults: &[Vec<f64>]) -> Result<Problem, String> {
     let mut t = source(base)?;
+    keep_linear(&mut t, wc, false);
     let variants = table(table(&mut t, "plant"), "variants");
     let mut names = Vec::new();
     for (k, f) in faults.iter().enumerate() {
@@ -267,7 +281,7 @@ impl Search<'_> {
     fn worst(&self, kappa: &[f64], known: &[Vec<f64>], round: usize) -> Result<(Vec<f64>, f64), String> {
         let wc = self.wc;
         let mut rng = fastrand::Rng::with_seed(wc.seed.wrapping_add(round as u64));
-        let count = wc.starts.max(known.len() + 1);
+        let count = known.len() + 1 + wc.starts;
         let mut starts: Vec<Vec<f64>> = known.to_vec();
         let zero: Vec<f64> = wc
             .parameters
