@@ -1,24 +1,32 @@
-//! `cargo bench -p fmusyn-tests --bench design_spacecraft`: Case 1 of seed 000
-//! (`models/spacecraft/problems/case1.toml`, the flange depth for the shortest slew) on
-//! the Spacecraft FMU, one run each on 1 and 2 worker threads: wall time, iterations,
-//! simulations and simulation time, each on a fresh copy of the FMU.
+//! `cargo bench -p fmusyn-tests --bench design_spacecraft`: the cases of seed 000's Table 2
+//! on the Spacecraft FMU, each on a fresh copy of the FMU. Case 1
+//! (`models/spacecraft/problems/case1.toml`, the flange depth for the shortest slew) one
+//! run each on 1 and 2 worker threads: wall time, iterations, simulations and simulation
+//! time. Cases 2 and 3 (the worst case over faults) on 2 threads: wall time, rounds and
+//! the final `E_M`.
 
 use fmusyn_tests::{fmu, workspace};
-use orchestrator::design::{Checkpoint, Evaluator, Problem, optimize};
+use orchestrator::design::{Checkpoint, Evaluator, Problem, design_worst_case, optimize};
 use orchestrator::fmu::Fmu;
 use std::sync::atomic::AtomicBool;
+use std::time::Instant;
 
-fn main() {
-    let dir = tempfile::tempdir().unwrap();
-    let text = std::fs::read_to_string(workspace().join("models/spacecraft/problems/case1.toml"))
+/// The bundled problem `case` with the FMU built for the benches, written into `dir`.
+fn case(dir: &std::path::Path, case: &str) -> Problem {
+    let text = std::fs::read_to_string(workspace().join(format!("models/spacecraft/problems/{case}.toml")))
         .unwrap()
         .replace(
             "../../../target/fmu/Spacecraft.fmu",
             fmu("Spacecraft").to_str().unwrap(),
         );
-    let path = dir.path().join("case1.toml");
+    let path = dir.join(format!("{case}.toml"));
     std::fs::write(&path, text).unwrap();
-    let p = Problem::load(&path).unwrap();
+    Problem::load(&path).unwrap()
+}
+
+fn main() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = case(dir.path(), "case1");
     let lower: Vec<f64> = p.space.vars.iter().map(|v| v.lower).collect();
     let upper: Vec<f64> = p.space.vars.iter().map(|v| v.upper).collect();
     let kappa0 = p.space.get(&p.controller);
@@ -60,6 +68,27 @@ fn main() {
             ev.simulations(),
             o.timing.simulation_s,
             o.best.f
+        );
+    }
+    println!(
+        "{:<8} {:>10} {:>6} {:>6} {:>14} {:>10}",
+        "case", "wall (s)", "rounds", "gap", "E_M", "converged"
+    );
+    for name in ["case2", "case3"] {
+        let p = case(dir.path(), name);
+        let copy = Fmu::open(&p.fmu).unwrap();
+        let stop = AtomicBool::new(false);
+        let t = Instant::now();
+        let o = design_worst_case(&p, &copy, None, &stop, |_| {}).unwrap();
+        let last = o.rounds.last().unwrap();
+        println!(
+            "{:<8} {:>10.3} {:>6} {:>6.0e} {:>14.6e} {:>10}",
+            name,
+            t.elapsed().as_secs_f64(),
+            last.round,
+            last.gap.unwrap_or(f64::NAN),
+            last.e_max,
+            o.converged
         );
     }
 }

@@ -133,6 +133,71 @@ fn case_1_shortens_the_slew_within_the_depth_limits() {
 }
 
 #[test]
+fn the_depth_limits_are_the_spline_at_the_nodes() {
+    // The [[linear_constraint]] rows of every case are h(x_k) of spline (35) at the 31
+    // nodes, as coefficients of xi1..xi6: the basis evaluated by the model itself.
+    let length = spacecraft::Data::default().length;
+    for case in ["case1", "case2", "case3"] {
+        let path = workspace().join(format!("models/spacecraft/problems/{case}.toml"));
+        let p = orchestrator::design::Problem::load(&path).unwrap();
+        let names: Vec<&str> = p.space.vars.iter().map(|v| v.name.as_str()).collect();
+        assert_eq!(names, ["xi1", "xi2", "xi3", "xi4", "xi5", "xi6"]);
+        assert_eq!(p.linear_constraints.len(), 31, "{case}");
+        for (k, row) in p.linear_constraints.iter().enumerate() {
+            let x = length * k as f64 / 30.0;
+            for (j, &a) in row.a.iter().enumerate() {
+                let mut unit = [0.0; 6];
+                unit[j] = 1.0;
+                let basis = spacecraft::spline(&unit, x, length);
+                assert!(
+                    (a - basis).abs() < 1e-14,
+                    "{case} {}: xi{} {a} vs {basis}",
+                    row.name,
+                    j + 1
+                );
+            }
+            assert_eq!((row.lower, row.upper), (0.01, 0.06), "{case} {}", row.name);
+        }
+    }
+}
+
+#[test]
+fn bad_linear_constraints_are_one_line_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = bundled_problem_text("models/spacecraft/problems/case1.toml", "Spacecraft");
+    let cases = [
+        (
+            text.replace("\nxi6 = [", "\nxq6 = ["),
+            "'xq6' is not a design variable",
+        ),
+        (
+            text.replace("upper = 0.06\n", "upper = 0.005\n"),
+            "are not ordered",
+        ),
+        // Depth 11.8 cm at every node, with xi1 at most 5 cm: nothing is feasible.
+        (
+            text.replace("lower = 0.01\n", "lower = 0.059\n")
+                .replace("xi1 = [0.01, 0.06]", "xi1 = [0.01, 0.05]"),
+            "leave no feasible design",
+        ),
+    ];
+    for (k, (bad, message)) in cases.iter().enumerate() {
+        assert_ne!(bad, &text, "case {k} changes the file");
+        let name = format!("bad{k}.toml");
+        std::fs::write(dir.path().join(&name), bad).unwrap();
+        let o = fmusyn(dir.path(), &["design", &name, "--out", "out", "--quiet"]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            o.status.code() == Some(1)
+                && err.contains(&name)
+                && err.contains(message)
+                && err.trim().lines().count() == 1,
+            "{name}: {err}"
+        );
+    }
+}
+
+#[test]
 fn unphysical_designs_are_one_line_errors() {
     let dir = tempfile::tempdir().unwrap();
     let f = fmu("Spacecraft");
