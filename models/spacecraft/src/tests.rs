@@ -84,6 +84,43 @@ fn the_slew_time_is_continuous_in_the_design() {
 }
 
 #[test]
+fn the_slew_time_jumps_where_a_root_pair_is_born() {
+    // The Case 2 design of models/spacecraft/problems (case3.toml starts from it), reading
+    // (b): 2e-6 m more of xi1 and a shorter branch exists, born at t_1 = 0 (equations (7)
+    // and (11) are even in t_1). The README's account of the stalled designs rests on it.
+    let d = Data::default();
+    let design = [
+        0.059999999999553265,
+        -0.015610384953087909,
+        0.15801728656540928,
+        -0.3998268090655815,
+        0.25736199533699394,
+        -0.1386373941757022,
+    ];
+    let slew = |dxi1: f64| {
+        let mut xi = design;
+        xi[0] += dxi1;
+        let s = Structure::new(&d, Section::Width, |x| spline(&xi, x, d.length)).unwrap();
+        solve(&s.frequencies[..3], FRAC_PI_2, s.inertia, d.torque, None).unwrap()
+    };
+    let (before, after) = (slew(0.0), slew(2e-6));
+    eprintln!(
+        "t_f {} s -> {} s, t_1 of the new branch {} s",
+        before.time(),
+        after.time(),
+        after.switches[0]
+    );
+    assert!(before.time() - after.time() > 0.05, "{before:?} {after:?}");
+    assert!(
+        after.switches[0] < 0.002 && before.switches[0] > 0.1,
+        "{before:?} {after:?}"
+    );
+    // Along the new branch t_1 grows with xi1, smoothly.
+    let further = slew(1e-5);
+    assert!(further.switches[0] > after.switches[0] && (further.time() - after.time()).abs() < 1e-4);
+}
+
+#[test]
 fn the_bound_holds_the_simulated_error_and_is_reached_over_a_long_window() {
     let d = Data::default();
     let nominal = Structure::new(&d, Section::Depth, |_| 0.04).unwrap();
