@@ -5,7 +5,8 @@ Runs `fmusyn design` on models/spacecraft/problems/case3.toml with the weights
 w1 = 0, 0.25, 0.5, 0.75, 0.9 on the maneuver time and w2 = 1 - w1 on the scaled fault index
 (s = 1e3), each from Case 1's start (a uniform 10 cm flange depth), then re-evaluates every design
 through `fmusyn simulate`: the maneuver time of the design and the degradation bound at
-its worst fault (the fault index). Prints a Markdown table and writes the front as an SVG.
+its worst fault (the fault index). Prints a Markdown table and writes the front as an SVG,
+where designs that another one dominates (each run is a local minimax) are hollow.
 
     python3 scripts/spacecraft-pareto.py [OUT_DIR]      (default out/spacecraft-pareto)
 
@@ -40,8 +41,20 @@ def evaluate(out, values):
     return float(row["maneuver_time"]), float(row["degradation"])
 
 
+def dominated(points, i):
+    """Whether another design has neither a longer slew nor a larger fault index than
+    design i, and one of the two smaller (the local designs need not lie on the front)."""
+    _, t, fi = points[i]
+    return any(
+        tj <= t and fj <= fi and (tj < t or fj < fi)
+        for j, (_, tj, fj) in enumerate(points)
+        if j != i
+    )
+
+
 def svg(points, path):
-    """The front: fault index (x, 1e-2 rad) against maneuver time (y, s), labelled by w1."""
+    """The front: fault index (x, 1e-2 rad) against maneuver time (y, s), labelled by w1;
+    the non-dominated designs joined and filled, the dominated ones hollow."""
     w, h, m = 600, 380, 70
     xs = [p[2] * 100 for p in points]
     ys = [p[1] for p in points]
@@ -51,7 +64,7 @@ def svg(points, path):
     x0, x1, y0, y1 = x0 - pad_x, x1 + pad_x, y0 - pad_y, y1 + pad_y
     px = lambda x: 1.3 * m + (x - x0) / (x1 - x0) * (w - 1.8 * m)
     py = lambda y: h - m - (y - y0) / (y1 - y0) * (h - 1.5 * m)
-    order = sorted(range(len(points)), key=lambda i: xs[i])
+    order = sorted((i for i in range(len(points)) if not dominated(points, i)), key=lambda i: xs[i])
     line = " ".join(f"{px(xs[i]):.1f},{py(ys[i]):.1f}" for i in order)
     parts = [
         f'<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12">',
@@ -62,6 +75,8 @@ def svg(points, path):
         f'<text x="{w / 2}" y="{h - 15}" text-anchor="middle">fault index (1e-2 rad)</text>',
         f'<text x="15" y="{h / 2}" text-anchor="middle" transform="rotate(-90 15 {h / 2})">maneuver time (s)</text>',
         f'<polyline points="{line}" fill="none" stroke="steelblue" stroke-width="1.5"/>',
+        f'<circle cx="{w - 2.6 * m}" cy="{m / 2}" r="4" fill="white" stroke="steelblue"/>',
+        f'<text x="{w - 2.6 * m + 8}" y="{m / 2 + 4}">dominated</text>',
     ]
     for k in range(5):
         xv = x0 + (x1 - x0) * k / 4
@@ -70,9 +85,10 @@ def svg(points, path):
         parts.append(f'<text x="{1.3 * m - 6}" y="{py(yv) + 4:.1f}" text-anchor="end">{yv:.4f}</text>')
     # One label per cluster of points that coincide on the plot.
     labels = []
-    for (w1, t, fi) in points:
+    for i, (w1, t, fi) in enumerate(points):
         x, y = px(fi * 100), py(t)
-        parts.append(f'<circle cx="{x:.1f}" cy="{y:.1f}" r="4" fill="steelblue"/>')
+        fill = 'fill="white" stroke="steelblue"' if dominated(points, i) else 'fill="steelblue"'
+        parts.append(f'<circle cx="{x:.1f}" cy="{y:.1f}" r="4" {fill}/>')
         near = next((l for l in labels if abs(l[0] - x) < 30 and abs(l[1] - y) < 12), None)
         if near:
             near[2].append(w1)
@@ -114,10 +130,11 @@ def main():
         _, fi = evaluate(out, {**design, **worst})
         points.append((w1, t, fi))
         print(f"w1 = {w1}: maneuver time {t:.5f} s, fault index {fi:.5e} rad", file=sys.stderr)
-    print("| w1 | maneuver time (s) | fault index (rad) |")
-    print("|---|---|---|")
-    for (w1, t, fi) in points:
-        print(f"| {w1} | {t:.5f} | {fi:.5e} |")
+    print("| w1 | maneuver time (s) | fault index (rad) | on the front |")
+    print("|---|---|---|---|")
+    for i, (w1, t, fi) in enumerate(points):
+        front = "dominated" if dominated(points, i) else "yes"
+        print(f"| {w1} | {t:.5f} | {fi:.5e} | {front} |")
     svg(points, out / "pareto.svg")
     print(f"\nfront: {out / 'pareto.svg'}", file=sys.stderr)
 

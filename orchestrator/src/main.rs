@@ -82,7 +82,8 @@ enum Command {
         /// Print result.json to stdout instead of the summary.
         #[arg(long)]
         json: bool,
-        /// Continue the run checkpointed in --out.
+        /// Continue the run checkpointed in --out (a worst-case run after its last
+        /// finished round).
         #[arg(long)]
         resume: bool,
         /// With --resume: continue even if the problem file or the FMU changed since.

@@ -5,7 +5,7 @@
 //! eight abscissas), median of 20 evaluations.
 
 use fmusyn_tests::{fmu, workspace};
-use orchestrator::design::{Checkpoint, Evaluator, Problem, optimize};
+use orchestrator::design::{Evaluator, Problem, optimize_from};
 use orchestrator::fmu::Fmu;
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
@@ -25,8 +25,6 @@ fn main() {
     let design = load(dir.path(), "design.toml");
     let verify = load(dir.path(), "verify.toml");
     let fmu = Fmu::open(&design.fmu).unwrap();
-    let lower: Vec<f64> = design.space.vars.iter().map(|v| v.lower).collect();
-    let upper: Vec<f64> = design.space.vars.iter().map(|v| v.upper).collect();
     let kappa0 = design.space.get(&design.controller);
     println!(
         "reliable F-16 design: {} gains, {} scenarios",
@@ -46,22 +44,8 @@ fn main() {
         let best = (0..3)
             .map(|_| {
                 let ev = Evaluator::linear(&design, &fmu).unwrap();
-                let from = Checkpoint::start(kappa0.clone(), design.options.delta);
                 let stop = AtomicBool::new(false);
-                let o = pool
-                    .install(|| {
-                        optimize(
-                            &ev,
-                            &kappa0,
-                            from,
-                            &lower,
-                            &upper,
-                            &design.options,
-                            &stop,
-                            |_, _, _| {},
-                        )
-                    })
-                    .unwrap();
+                let o = pool.install(|| optimize_from(&ev, &kappa0, &stop)).unwrap();
                 (o, ev.simulations())
             })
             .min_by(|a, b| a.0.timing.total_s.total_cmp(&b.0.timing.total_s))

@@ -1,15 +1,53 @@
-//! `cargo bench -p fmusyn-tests --bench design_spacecraft`: the cases of seed 000's Table 2
-//! on the Spacecraft FMU, each on a fresh copy of the FMU. Case 1
+//! `cargo bench -p fmusyn-tests --bench design_spacecraft`: first the slew solver, the
+//! time-optimal slew by duality against the shortest root of the three-switch equations
+//! from 4,000 Newton starts (the solver it replaced), side by side on the same designs;
+//! then the cases of seed 000's Table 2 on the Spacecraft FMU, each on a fresh copy of
+//! the FMU. Case 1
 //! (`models/spacecraft/problems/case1.toml`, the flange depth for the shortest slew) one
 //! run each on 1 and 2 worker threads: wall time, iterations, simulations and simulation
 //! time. Cases 2 and 3 (the worst case over faults) on 2 threads: wall time, rounds and
 //! the final `E_M`.
 
 use fmusyn_tests::{fmu, workspace};
-use orchestrator::design::{Checkpoint, Evaluator, Problem, design_worst_case, optimize};
+use orchestrator::design::{Evaluator, Problem, design_worst_case, optimize_from};
 use orchestrator::fmu::Fmu;
+use spacecraft::{Data, Section, Structure, solutions, solve};
+use std::f64::consts::FRAC_PI_2;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
+
+/// Mean wall time of `f` over `runs` calls, ms, and its last value.
+fn timed<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, T) {
+    let t0 = Instant::now();
+    let mut last = f();
+    for _ in 1..runs {
+        last = f();
+    }
+    (t0.elapsed().as_secs_f64() * 1e3 / runs as f64, last)
+}
+
+fn slew_solvers() {
+    println!("slew solve, three retained modes, reading (a), uniform flange depth");
+    println!(
+        "{:<10} {:>14} {:>9} {:>16} {:>9} {:>7}",
+        "depth", "dual (ms)", "t_f (s)", "4000 starts (ms)", "t_f (s)", "ratio"
+    );
+    let d = Data::default();
+    for depth_cm in [3.0, 6.0, 9.0, 12.0] {
+        let s = Structure::new(&d, Section::Depth, |_| depth_cm / 200.0).unwrap();
+        let w = &s.frequencies[..3];
+        let (dual_ms, dual) = timed(20, || solve(w, FRAC_PI_2, s.inertia, d.torque).unwrap());
+        let (roots_ms, roots) = timed(3, || solutions(w, FRAC_PI_2, s.inertia, d.torque, 4000));
+        println!(
+            "{:<10} {dual_ms:>14.2} {:>9.5} {roots_ms:>16.2} {:>9.5} {:>6.1}x",
+            format!("{depth_cm} cm"),
+            dual.time(),
+            roots[0].time(),
+            roots_ms / dual_ms
+        );
+    }
+    println!();
+}
 
 /// The bundled problem `case` with the FMU built for the benches, written into `dir`.
 fn case(dir: &std::path::Path, case: &str) -> Problem {
@@ -25,10 +63,9 @@ fn case(dir: &std::path::Path, case: &str) -> Problem {
 }
 
 fn main() {
+    slew_solvers();
     let dir = tempfile::tempdir().unwrap();
     let p = case(dir.path(), "case1");
-    let lower: Vec<f64> = p.space.vars.iter().map(|v| v.lower).collect();
-    let upper: Vec<f64> = p.space.vars.iter().map(|v| v.upper).collect();
     let kappa0 = p.space.get(&p.controller);
     println!("spacecraft Case 1 ({} flange-depth coefficients)", kappa0.len());
     println!(
@@ -44,22 +81,8 @@ fn main() {
         // solved slews, starts empty.
         let copy = Fmu::open(&p.fmu).unwrap();
         let ev = Evaluator::new(&p, &copy).unwrap();
-        let from = Checkpoint::start(kappa0.clone(), p.options.delta);
         let stop = AtomicBool::new(false);
-        let o = pool
-            .install(|| {
-                optimize(
-                    &ev,
-                    &kappa0,
-                    from,
-                    &lower,
-                    &upper,
-                    &p.options,
-                    &stop,
-                    |_, _, _| {},
-                )
-            })
-            .unwrap();
+        let o = pool.install(|| optimize_from(&ev, &kappa0, &stop)).unwrap();
         println!(
             "{:<8} {:>10.3} {:>6} {:>12} {:>9.3} {:>18.6}",
             threads,
@@ -79,7 +102,7 @@ fn main() {
         let copy = Fmu::open(&p.fmu).unwrap();
         let stop = AtomicBool::new(false);
         let t = Instant::now();
-        let o = design_worst_case(&p, &copy, None, &stop, |_| {}).unwrap();
+        let o = design_worst_case(&p, &copy, None, &stop, vec![], |_| {}).unwrap();
         let last = o.rounds.last().unwrap();
         println!(
             "{:<8} {:>10.3} {:>6} {:>6.0e} {:>14.6e} {:>10}",

@@ -6,7 +6,7 @@
 //! truss design `gt.toml` (parameter linearizations in the workers).
 
 use fmusyn_tests::{LAG_PI_PROBLEM, fmu, fmusyn_binary, lag_fmu, launcher_problem, truss_problem};
-use orchestrator::design::{Checkpoint, Evaluator, Isolation, Problem, optimize};
+use orchestrator::design::{Evaluator, Isolation, Problem, optimize_from};
 use orchestrator::fmu::Fmu;
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
@@ -44,27 +44,13 @@ fn simulation_us(p: &Problem, fmu: &Fmu, isolated: bool) -> f64 {
 /// and the iterations of the last.
 fn design_s(p: &Problem, fmu: &Fmu, isolated: bool) -> (f64, usize) {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
-    let lower: Vec<f64> = p.space.vars.iter().map(|v| v.lower).collect();
-    let upper: Vec<f64> = p.space.vars.iter().map(|v| v.upper).collect();
     let kappa0 = p.space.get(&p.controller);
     let mut best = (f64::INFINITY, 0);
     for _ in 0..5 {
         let start = Instant::now();
         let ev = evaluator(p, fmu, isolated);
-        let from = Checkpoint::start(kappa0.clone(), p.options.delta);
         let o = pool
-            .install(|| {
-                optimize(
-                    &ev,
-                    &kappa0,
-                    from,
-                    &lower,
-                    &upper,
-                    &p.options,
-                    &AtomicBool::new(false),
-                    |_, _, _| {},
-                )
-            })
+            .install(|| optimize_from(&ev, &kappa0, &AtomicBool::new(false)))
             .unwrap();
         let wall = start.elapsed().as_secs_f64();
         if wall < best.0 {

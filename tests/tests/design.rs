@@ -173,7 +173,11 @@ fn resuming_a_checkpoint_reaches_the_uninterrupted_result() {
         String::from_utf8_lossy(&forced.stderr)
     );
     assert!(String::from_utf8_lossy(&forced.stderr).contains("resuming anyway (--force)"));
+    // The forced run's checkpoint is that of the changed file: the original is now the
+    // change.
     std::fs::write(dir.path().join("pi.toml"), PI).unwrap();
+    refused("pi.toml");
+    std::fs::write(dir.path().join("pi.toml"), PI.replace("1.05", "1.06")).unwrap();
     let (_other_dir, other) = lag_fmu(&["NAN_OUTPUT"]);
     std::fs::copy(other, dir.path().join("Lag.fmu")).unwrap();
     refused("Lag.fmu");

@@ -88,24 +88,25 @@ fn fmpy_gets_fmusyns_numbers_in_both_interfaces() {
 }
 
 #[test]
-fn deeper_flanges_slew_a_little_slower_and_tolerate_a_fault_much_better() {
+fn deeper_flanges_tolerate_a_fault_much_better_for_a_little_slew_time() {
     // Fig. 3 of the seed: uniform depths 2.5 to 9 cm, a uniform depth error of -0.4 cm.
+    // Reading (b) of the cross section behaves as the seed describes; the default (a)
+    // changes the maneuver time by 100% over the range (the README has both).
     let dir = tempfile::tempdir().unwrap();
-    let run = |depth_cm: f64| {
+    let run = |section: &str, depth_cm: f64| {
         let xi1 = format!("xi1={}", depth_cm / 200.0);
-        let t = simulate(dir.path(), "0.01", &[&xi1, "delta1=-0.002"]);
+        let t = simulate(dir.path(), "0.01", &[&xi1, "delta1=-0.002", section]);
         (at(&t, "maneuver_time", 0), at(&t, "degradation", 0))
     };
-    let (thin, deep) = (run(2.5), run(9.0));
+    let change = |(thin, deep): ((f64, f64), (f64, f64))| (thin.0 - deep.0) / deep.0;
+    let b = (run("section=2", 2.5), run("section=2", 9.0));
+    assert!(b.0.1 > 4.0 * b.1.1, "the degradation falls several-fold: {b:?}");
     assert!(
-        thin.1 > 4.0 * deep.1,
-        "the degradation falls several-fold: {thin:?} -> {deep:?}"
+        (0.05..0.2).contains(&change(b)),
+        "the maneuver time changes by about 10%: {b:?}"
     );
-    let change = (thin.0 - deep.0) / deep.0;
-    assert!(
-        (0.05..0.2).contains(&change),
-        "the maneuver time changes by about 10%: {change}"
-    );
+    let a = (run("section=1", 2.5), run("section=1", 9.0));
+    assert!(change(a) > 0.9, "{a:?}");
 }
 
 #[test]
@@ -118,7 +119,7 @@ fn case_1_shortens_the_slew_within_the_depth_limits() {
     let r: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("out/result.json")).unwrap()).unwrap();
     assert_eq!(r["feasible"], true, "{r}");
-    let (start, end) = (10.768154, r["f"].as_f64().unwrap());
+    let (start, end) = (10.074742, r["f"].as_f64().unwrap());
     eprintln!("Case 1: maneuver time {end} s (uniform 10 cm: {start} s; seed 9.91915 s)");
     assert!(end < 9.95 && end > 9.5, "{end}");
     let mut starts = assignments(&r["design"]);
@@ -227,14 +228,75 @@ fn unphysical_designs_are_one_line_errors() {
     }
 }
 
+/// `case2.toml` cut down to short searches and designs, with `rounds` in place of its
+/// round limit.
+fn quick_case_2(rounds: &str) -> String {
+    let mut text = bundled_problem_text("models/spacecraft/problems/case2.toml", "Spacecraft");
+    for (from, to) in [
+        ("rounds = 15", rounds),
+        ("starts = 2", "starts = 1"),
+        ("iterations = 30", "iterations = 8"),
+        ("max_iterations = 40", "max_iterations = 4"),
+    ] {
+        assert!(text.contains(from), "case2.toml has {from}");
+        text = text.replace(from, to);
+    }
+    text
+}
+
+#[test]
+fn a_worst_case_run_resumes_after_its_last_round_as_if_never_stopped() {
+    let dir = tempfile::tempdir().unwrap();
+    let rounds = |out: &str| {
+        let r: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.path().join(out).join("result.json")).unwrap())
+                .unwrap();
+        r["worst_case"]["rounds"].clone()
+    };
+    let two = quick_case_2("rounds = 2\ntolerance = 0.0");
+    std::fs::write(dir.path().join("two.toml"), &two).unwrap();
+    let o = fmusyn(dir.path(), &["design", "two.toml", "--out", "whole", "--quiet"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // One round, then the limit raised to two and the run resumed: round 2 only.
+    std::fs::write(
+        dir.path().join("two.toml"),
+        quick_case_2("rounds = 1\ntolerance = 0.0"),
+    )
+    .unwrap();
+    let o = fmusyn(dir.path(), &["design", "two.toml", "--out", "part", "--quiet"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    std::fs::write(dir.path().join("two.toml"), &two).unwrap();
+    let o = fmusyn(dir.path(), &["design", "two.toml", "--out", "part", "--resume"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        o.status.code() == Some(1) && err.contains("changed since the checkpoint"),
+        "{err}"
+    );
+    let o = fmusyn(
+        dir.path(),
+        &["design", "two.toml", "--out", "part", "--resume", "--force"],
+    );
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        stdout.contains("round 2: ") && !stdout.contains("round 1: "),
+        "{stdout}"
+    );
+    assert_eq!(rounds("part"), rounds("whole"), "bit-identical rounds");
+    assert_eq!(rounds("part").as_array().unwrap().len(), 3);
+    // Nothing is left to do now.
+    let o = fmusyn(dir.path(), &["design", "two.toml", "--out", "part", "--resume"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        o.status.code() == Some(1) && err.contains("all 2 rounds are done already"),
+        "{err}"
+    );
+}
+
 #[test]
 fn the_worst_case_search_reports_its_rounds_and_a_fault_within_the_limits() {
     let dir = tempfile::tempdir().unwrap();
-    let text = bundled_problem_text("models/spacecraft/problems/case2.toml", "Spacecraft")
-        .replace("rounds = 6", "rounds = 1")
-        .replace("starts = 2", "starts = 1")
-        .replace("iterations = 30", "iterations = 8")
-        .replace("max_iterations = 40", "max_iterations = 4");
+    let text = quick_case_2("rounds = 1");
     std::fs::write(dir.path().join("case2.toml"), &text).unwrap();
     let o = fmusyn(dir.path(), &["design", "case2.toml", "--out", "out"]);
     let stdout = String::from_utf8_lossy(&o.stdout);

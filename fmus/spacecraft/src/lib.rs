@@ -21,13 +21,13 @@ const SCALARS: [(&str, f64, &str, &str); 14] = [
         "retained_modes",
         3.0,
         "1",
-        "Flexible modes of the control-design model (the switches per half maneuver)",
+        "Flexible modes of the control-design model whose vibration the slew cancels",
     ),
     (
         "section",
-        2.0,
+        1.0,
         "1",
-        "Cross-section reading: 1 flanges 5 cm wide on a web of depth 2h, strong axis; 2 (default) flanges 2h wide on a 5 cm web, strong axis; 3 as 2 about the weak axis",
+        "Cross-section reading: 1 (default) flanges 5 cm wide on a web of depth 2h, strong axis; 2 flanges 2h wide on a 5 cm web, strong axis; 3 as 2 about the weak axis",
     ),
     ("density", 1880.0, "kg/m3", "Appendage material density"),
     ("modulus", 2.76e11, "N/m2", "Appendage Young's modulus"),
@@ -42,7 +42,7 @@ const SCALARS: [(&str, f64, &str, &str); 14] = [
 ];
 
 /// Outputs, after the parameters.
-const OUTPUTS: [(&str, &str, &str); 18] = [
+const OUTPUTS: [(&str, &str, &str); 19] = [
     (
         "theta",
         "rad",
@@ -93,6 +93,11 @@ const OUTPUTS: [(&str, &str, &str); 18] = [
         "m2",
         "Integral of |delta| over the span (301-point trapezoidal rule)",
     ),
+    (
+        "switches",
+        "1",
+        "Torque switches of the time-optimal slew in each half of the maneuver, mid-maneuver's not counted",
+    ),
 ];
 
 const SCALAR_VR: usize = 12;
@@ -106,7 +111,7 @@ pub struct Spacecraft {
     theta: f64,
     torque: f64,
     /// The time-independent outputs, from `maneuver_time` on.
-    constant: [f64; 15],
+    constant: [f64; 16],
 }
 
 fn whole(name: &str, v: f64, min: f64) -> Result<usize, String> {
@@ -247,7 +252,6 @@ impl Model for Spacecraft {
                 theta,
                 structure.inertia,
                 torque,
-                None,
             )?;
             Ok(Nominal { structure, slew })
         })?;
@@ -283,6 +287,7 @@ impl Model for Spacecraft {
                 .sum::<f64>()
                 * l
                 / 300.0,
+            slew.switches.len() as f64,
         ];
         Ok(Spacecraft {
             faulty,
@@ -339,6 +344,7 @@ mod tests {
         );
         assert!(rate.abs() < 1e-2, "{rate}");
         assert_eq!(m.attitude(0.0), (0.0, 0.0));
+        assert_eq!(m.constant[15], m.slew.switches.len() as f64);
         // Without a fault the bound is the spillover of the modes the slew does not
         // cancel (the seed's Remark 2.1 counts the retained modes only, where it is 0).
         assert!(

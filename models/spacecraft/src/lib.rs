@@ -7,10 +7,12 @@
 mod degradation;
 mod slew;
 mod structure;
+mod time_optimal;
 
 pub use degradation::{EndState, attitude_error, degradation, end_state, state_at};
-pub use slew::{STARTS, Slew, solutions, solve};
+pub use slew::{Slew, solutions};
 pub use structure::{Data, Section, Structure, spline};
+pub use time_optimal::solve;
 
 #[cfg(test)]
 mod tests;

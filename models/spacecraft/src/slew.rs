@@ -7,15 +7,11 @@
 //! (eq. (11)) for every retained mode, with
 //! `C_i = cos(w_i T) - 2 cos(w_i t_k) + ... + 2 (-1)^k cos(w_i t_1) + (-1)^(k+1)`.
 //!
-//! These equations have many solutions; the time-optimal slew is the admissible one
-//! (`0 < t_1 < ... < t_k < T`) with the smallest `T`. [`solve`] finds it by Newton's
-//! method from many seeded starts, and from a previous solution first if one is given
-//! (continuation along a design path).
+//! These equations have many solutions. [`solutions`] collects the admissible ones
+//! (`0 < t_1 < ... < t_k < T`) by Newton's method from seeded starts; the time-optimal
+//! slew, whose number of switches may differ from `k`, is [`crate::solve`].
 
 use nalgebra::{DMatrix, DVector};
-
-/// Seeded starts of [`solve`].
-pub const STARTS: usize = 4000;
 
 /// A rest-to-rest bang-bang slew.
 #[derive(Clone, Debug, PartialEq)]
@@ -67,15 +63,14 @@ fn c_bar(t: f64, switches: &[f64], w: f64) -> f64 {
     c + if k.is_multiple_of(2) { -1.0 } else { 1.0 }
 }
 
-/// The residuals of (7) (scaled by `J*/U0`) and (11) at `z = (T, t_1, ..., t_k)`.
-fn residual(z: &[f64], freqs: &[f64], theta: f64, j_over_u: f64) -> DVector<f64> {
+/// The residuals of (7) (scaled by `J*/U0`) and (11) at `z = (T, t_1, ..., t_k)`, any `k`.
+pub(crate) fn residual(z: &[f64], freqs: &[f64], theta: f64, j_over_u: f64) -> DVector<f64> {
     let (t, s) = (z[0], &z[1..]);
-    let k = s.len();
     let mut rigid = t * t;
     for (j, sj) in s.iter().rev().enumerate() {
         rigid += if j % 2 == 0 { -2.0 } else { 2.0 } * sj * sj;
     }
-    let mut r = DVector::zeros(k + 1);
+    let mut r = DVector::zeros(freqs.len() + 1);
     r[0] = rigid - theta * j_over_u;
     for (i, &w) in freqs.iter().enumerate() {
         r[i + 1] = c_bar(t, s, w);
@@ -127,16 +122,9 @@ fn newton(mut z: Vec<f64>, freqs: &[f64], theta: f64, j_over_u: f64) -> Option<V
     None
 }
 
-/// Every distinct admissible slew found from `starts` seeded starts (and from `previous`),
-/// shortest first.
-pub fn solutions(
-    freqs: &[f64],
-    theta: f64,
-    inertia: f64,
-    torque: f64,
-    starts: usize,
-    previous: Option<&Slew>,
-) -> Vec<Slew> {
+/// Every distinct admissible slew with `k = freqs.len()` switches per half found from
+/// `starts` seeded starts, shortest first.
+pub fn solutions(freqs: &[f64], theta: f64, inertia: f64, torque: f64, starts: usize) -> Vec<Slew> {
     let j_over_u = inertia / torque;
     let rigid = (theta * j_over_u).sqrt();
     let k = freqs.len();
@@ -151,11 +139,6 @@ pub fn solutions(
             found.push(root);
         }
     };
-    if let Some(p) = previous {
-        let mut z = vec![p.half_time];
-        z.extend(&p.switches);
-        try_from(z, &mut found);
-    }
     for n in 0..starts {
         // Two thirds of the starts near the rigid-body time, where the optimum of a stiff
         // design lies; a third up to four times it, for flexible ones.
@@ -175,21 +158,4 @@ pub fn solutions(
             switches: z[1..].to_vec(),
         })
         .collect()
-}
-
-/// The time-optimal slew of `theta` (rad) for a control-design model with rotational
-/// moment `inertia` (kg m^2), torque limit `torque` (N m) and the retained flexible modes
-/// `freqs` (rad/s): the shortest admissible solution from [`STARTS`] seeded starts (and
-/// from `previous`, if given).
-pub fn solve(
-    freqs: &[f64],
-    theta: f64,
-    inertia: f64,
-    torque: f64,
-    previous: Option<&Slew>,
-) -> Result<Slew, String> {
-    solutions(freqs, theta, inertia, torque, STARTS, previous)
-        .into_iter()
-        .next()
-        .ok_or_else(|| format!("no admissible switching times found for the modes {freqs:?} rad/s"))
 }

@@ -13,10 +13,13 @@ fn uniform(depth_cm: f64) -> (Data, Structure) {
 
 #[test]
 fn the_slew_is_rest_to_rest_on_its_design_model() {
-    let (d, s) = uniform(3.0);
-    let slew = solve(&s.frequencies[..3], FRAC_PI_2, s.inertia, d.torque, None).unwrap();
-    assert_eq!(slew.switches.len(), 3);
-    assert!(slew.switches.windows(2).all(|p| p[0] < p[1]) && slew.switches[2] < slew.half_time);
+    let d = Data::default();
+    let s = Structure::new(&d, Section::Width, |_| 0.015).unwrap();
+    let slew = solve(&s.frequencies[..3], FRAC_PI_2, s.inertia, d.torque).unwrap();
+    // A uniform 3 cm reading (b): five switches per half, two more than the three-switch form of Ref. 26 has.
+    assert_eq!(slew.switches.len(), 5, "{slew:?}");
+    assert!(slew.switches.windows(2).all(|p| p[0] < p[1]) && slew.switches[4] < slew.half_time);
+    assert!(slew.switches[0] > 0.0);
     // Exact propagation of the retained modes: they end at rest, the hub at theta*.
     let design = Structure {
         frequencies: s.frequencies[..3].to_vec(),
@@ -33,37 +36,49 @@ fn the_slew_is_rest_to_rest_on_its_design_model() {
 }
 
 #[test]
-fn the_shortest_of_many_solutions_is_chosen() {
+fn no_root_of_the_three_switch_equations_is_shorter() {
     let (d, s) = uniform(3.0);
-    let all = solutions(&s.frequencies[..3], FRAC_PI_2, s.inertia, d.torque, 1000, None);
+    let all = solutions(&s.frequencies[..3], FRAC_PI_2, s.inertia, d.torque, 1000);
     assert!(
         all.len() > 20,
         "dozens of solutions for a uniform 3 cm design: {}",
         all.len()
     );
-    // solve() against five times its starts, on flexible and stiff designs of each
-    // stiff reading: no shorter slew turns up.
+    // Every root is a rest-to-rest slew, so none may beat the time-optimal one; where the
+    // optimum has three switches per half it is the shortest root.
+    let mut three = 0;
     for section in [Section::Depth, Section::Width] {
-        for depth_cm in [3.0, 8.0, 12.0] {
+        for depth_cm in [3.0, 5.0, 8.0, 10.0, 12.0] {
             let s = Structure::new(&d, section, |_| depth_cm / 200.0).unwrap();
-            let best = solve(&s.frequencies[..3], FRAC_PI_2, s.inertia, d.torque, None).unwrap();
-            let more = solutions(
-                &s.frequencies[..3],
-                FRAC_PI_2,
-                s.inertia,
-                d.torque,
-                5 * STARTS,
-                None,
-            );
+            let best = solve(&s.frequencies[..3], FRAC_PI_2, s.inertia, d.torque).unwrap();
+            let roots = solutions(&s.frequencies[..3], FRAC_PI_2, s.inertia, d.torque, 20_000);
+            let shortest = roots[0].time();
             assert!(
-                (best.time() - more[0].time()).abs() < 1e-9,
-                "{section:?} {depth_cm} cm: {} vs {}",
-                best.time(),
-                more[0].time()
+                best.time() <= shortest + 1e-9,
+                "{section:?} {depth_cm} cm: {} vs a root {shortest}",
+                best.time()
             );
+            if best.switches.len() == 3 {
+                three += 1;
+                assert!((best.time() - shortest).abs() < 1e-9, "{section:?} {depth_cm} cm");
+                for (a, b) in best.switches.iter().zip(&roots[0].switches) {
+                    assert!((a - b).abs() < 1e-7, "{best:?} {:?}", roots[0]);
+                }
+            }
             assert!(best.time() > 2.0 * (FRAC_PI_2 * s.inertia / d.torque).sqrt());
         }
     }
+    assert!(three > 0, "some optima have the three-switch form");
+}
+
+#[test]
+fn without_flexible_modes_the_slew_is_the_rigid_bang_bang() {
+    let (d, s) = uniform(5.0);
+    let slew = solve(&[], FRAC_PI_2, s.inertia, d.torque).unwrap();
+    assert!(slew.switches.is_empty());
+    assert!((slew.half_time - (FRAC_PI_2 * s.inertia / d.torque).sqrt()).abs() < 1e-12 * slew.half_time);
+    assert!(solve(&[1.0, f64::NAN], FRAC_PI_2, s.inertia, d.torque).is_err());
+    assert!(solve(&[1.0], -1.0, s.inertia, d.torque).is_err());
 }
 
 #[test]
@@ -73,7 +88,7 @@ fn the_slew_time_is_continuous_in_the_design() {
         .map(|k| {
             let h = 0.04 + 1e-5 * k as f64;
             let s = Structure::new(&d, Section::Depth, |_| h).unwrap();
-            solve(&s.frequencies[..3], FRAC_PI_2, s.inertia, d.torque, None)
+            solve(&s.frequencies[..3], FRAC_PI_2, s.inertia, d.torque)
                 .unwrap()
                 .time()
         })
@@ -84,10 +99,11 @@ fn the_slew_time_is_continuous_in_the_design() {
 }
 
 #[test]
-fn the_slew_time_jumps_where_a_root_pair_is_born() {
-    // The Case 2 design of models/spacecraft/problems (case3.toml starts from it), reading
-    // (b): 2e-6 m more of xi1 and a shorter branch exists, born at t_1 = 0 (equations (7)
-    // and (11) are even in t_1). The README's account of the stalled designs rests on it.
+fn the_slew_time_is_continuous_where_the_switching_structure_changes() {
+    // At this design (reading (b)) a root pair of the three-switch equations (7), (11) is
+    // born at t_1 = 0 as xi1 grows (the equations are even in t_1), and the shortest
+    // root jumps by 0.05 s. The time-optimal slew changes its structure there instead,
+    // from four switches per half to three, and its time moves by microseconds.
     let d = Data::default();
     let design = [
         0.059999999999553265,
@@ -97,27 +113,29 @@ fn the_slew_time_jumps_where_a_root_pair_is_born() {
         0.25736199533699394,
         -0.1386373941757022,
     ];
-    let slew = |dxi1: f64| {
+    let freqs = |dxi1: f64| {
         let mut xi = design;
         xi[0] += dxi1;
         let s = Structure::new(&d, Section::Width, |x| spline(&xi, x, d.length)).unwrap();
-        solve(&s.frequencies[..3], FRAC_PI_2, s.inertia, d.torque, None).unwrap()
+        (s.frequencies[..3].to_vec(), s.inertia)
     };
-    let (before, after) = (slew(0.0), slew(2e-6));
-    eprintln!(
-        "t_f {} s -> {} s, t_1 of the new branch {} s",
-        before.time(),
-        after.time(),
-        after.switches[0]
-    );
-    assert!(before.time() - after.time() > 0.05, "{before:?} {after:?}");
-    assert!(
-        after.switches[0] < 0.002 && before.switches[0] > 0.1,
-        "{before:?} {after:?}"
-    );
-    // Along the new branch t_1 grows with xi1, smoothly.
-    let further = slew(1e-5);
-    assert!(further.switches[0] > after.switches[0] && (further.time() - after.time()).abs() < 1e-4);
+    let slews: Vec<Slew> = (-5..=5)
+        .map(|k| {
+            let (w, j) = freqs(1e-6 * k as f64);
+            solve(&w, FRAC_PI_2, j, d.torque).unwrap()
+        })
+        .collect();
+    let counts: Vec<usize> = slews.iter().map(|s| s.switches.len()).collect();
+    assert_eq!((counts[0], counts[10]), (4, 3), "{counts:?}");
+    for p in slews.windows(2) {
+        let step = (p[1].time() - p[0].time()).abs();
+        assert!(step < 5e-6, "{} -> {} s", p[0].time(), p[1].time());
+    }
+    let shortest_root = |dxi1: f64| {
+        let (w, j) = freqs(dxi1);
+        solutions(&w, FRAC_PI_2, j, d.torque, 4000)[0].time()
+    };
+    assert!(shortest_root(-5e-6) - shortest_root(5e-6) > 0.05);
 }
 
 #[test]
@@ -125,14 +143,7 @@ fn the_bound_holds_the_simulated_error_and_is_reached_over_a_long_window() {
     let d = Data::default();
     let nominal = Structure::new(&d, Section::Depth, |_| 0.04).unwrap();
     let faulty = Structure::new(&d, Section::Depth, |_| 0.04 - 0.002).unwrap();
-    let slew = solve(
-        &nominal.frequencies[..3],
-        FRAC_PI_2,
-        nominal.inertia,
-        d.torque,
-        None,
-    )
-    .unwrap();
+    let slew = solve(&nominal.frequencies[..3], FRAC_PI_2, nominal.inertia, d.torque).unwrap();
     let bound = degradation(&faulty, &slew, FRAC_PI_2, d.torque);
     let end = end_state(&faulty, &slew, FRAC_PI_2, d.torque);
     assert!(

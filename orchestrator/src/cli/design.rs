@@ -4,7 +4,8 @@ use super::{IsolationArgs, RunArgs, stop_flag, thread_pool};
 use anyhow::{Result, anyhow, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use orchestrator::design::{
-    Checkpoint, Evaluator, Problem, Record, Stage, Status, TrialFailure, design_worst_case, optimize, report,
+    Checkpoint, Evaluator, Problem, Record, Round, Stage, Status, TrialFailure, design_worst_case, optimize,
+    report,
 };
 use orchestrator::fmu::Fmu;
 use serde_json::json;
@@ -54,6 +55,43 @@ struct Saved {
     state: Checkpoint,
     finished: Vec<(Stage, Record)>,
     stages: Vec<serde_json::Value>,
+}
+
+/// What `checkpoint.json` holds for a worst-case run: every finished round.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct SavedRounds {
+    problem_sha256: String,
+    fmu_sha256: String,
+    rounds: Vec<Round>,
+}
+
+/// Fails unless the problem file and the FMU are those the checkpoint was written for
+/// (`saved`: their hashes then), or `--force` is given.
+fn unchanged(
+    a: &DesignArgs,
+    checkpoint: &Path,
+    problem: &Problem,
+    saved: [&str; 2],
+    fmu_sha256: &str,
+) -> Result<()> {
+    let changed = [
+        (saved[0] != problem.sha256, a.problem),
+        (saved[1] != fmu_sha256, problem.fmu.as_path()),
+    ];
+    for (_, file) in changed.iter().filter(|(c, _)| *c) {
+        if !a.force {
+            bail!(
+                "{}: {} changed since the checkpoint was written (--force resumes anyway)",
+                checkpoint.display(),
+                file.display()
+            );
+        }
+        eprintln!(
+            "fmusyn: warning: {} changed since the checkpoint was written; resuming anyway (--force)",
+            file.display()
+        );
+    }
+    Ok(())
 }
 
 fn stage_name(s: Stage) -> &'static str {
@@ -107,31 +145,24 @@ pub fn design(a: DesignArgs) -> Result<()> {
     let at = |e: String| anyhow!("{}: {e}", a.problem.display());
     std::fs::create_dir_all(a.out).map_err(|e| anyhow!("{}: {e}", a.out.display()))?;
     if problem.worst_case.is_some() {
-        return worst_case(&a, &problem, &fmu);
+        return worst_case(&a, &problem, &fmu, &fmu_sha256);
     }
     let checkpoint = a.out.join("checkpoint.json");
     let kappa0 = problem.space.get(&problem.controller);
     let mut saved = if a.resume {
         let text =
             std::fs::read_to_string(&checkpoint).map_err(|e| anyhow!("{}: {e}", checkpoint.display()))?;
-        let s: Saved = serde_json::from_str(&text).map_err(|e| anyhow!("{}: {e}", checkpoint.display()))?;
-        let changed = [
-            (s.problem_sha256 != problem.sha256, a.problem),
-            (s.fmu_sha256 != fmu_sha256, problem.fmu.as_path()),
-        ];
-        for (_, file) in changed.iter().filter(|(c, _)| *c) {
-            if !a.force {
-                bail!(
-                    "{}: {} changed since the checkpoint was written (--force resumes anyway)",
-                    checkpoint.display(),
-                    file.display()
-                );
-            }
-            eprintln!(
-                "fmusyn: warning: {} changed since the checkpoint was written; resuming anyway (--force)",
-                file.display()
-            );
-        }
+        let mut s: Saved =
+            serde_json::from_str(&text).map_err(|e| anyhow!("{}: {e}", checkpoint.display()))?;
+        unchanged(
+            &a,
+            &checkpoint,
+            &problem,
+            [&s.problem_sha256, &s.fmu_sha256],
+            &fmu_sha256,
+        )?;
+        // From here on the checkpoint is that of the files as they are (after --force).
+        (s.problem_sha256, s.fmu_sha256) = (problem.sha256.clone(), fmu_sha256.clone());
         s
     } else {
         Saved {
@@ -301,14 +332,35 @@ pub fn design(a: DesignArgs) -> Result<()> {
 /// A design against the worst case over the `[worst_case]` parameters: every round on a
 /// line, the last design's report in `a.out` with the rounds, the worst fault and the gap
 /// in `result.json` (`worst_case`).
-fn worst_case(a: &DesignArgs, problem: &Problem, fmu: &Fmu) -> Result<()> {
+fn worst_case(a: &DesignArgs, problem: &Problem, fmu: &Fmu, fmu_sha256: &str) -> Result<()> {
     let at = |e: String| anyhow!("{}: {e}", a.problem.display());
-    if a.resume {
-        bail!(
-            "{}: a worst-case run does not resume; start it again",
-            a.problem.display()
-        );
-    }
+    let checkpoint = a.out.join("checkpoint.json");
+    let rounds = if a.resume {
+        let text =
+            std::fs::read_to_string(&checkpoint).map_err(|e| anyhow!("{}: {e}", checkpoint.display()))?;
+        let s: SavedRounds = serde_json::from_str(&text).map_err(|e| {
+            anyhow!(
+                "{}: not the checkpoint of a worst-case run: {e}",
+                checkpoint.display()
+            )
+        })?;
+        unchanged(
+            a,
+            &checkpoint,
+            problem,
+            [&s.problem_sha256, &s.fmu_sha256],
+            fmu_sha256,
+        )?;
+        s.rounds
+    } else {
+        vec![]
+    };
+    // The checkpoint from here on is that of the files as they are (also after --force).
+    let mut saved = SavedRounds {
+        problem_sha256: problem.sha256.clone(),
+        fmu_sha256: fmu_sha256.to_string(),
+        rounds,
+    };
     let wc = problem.worst_case.as_ref().expect("checked by the caller");
     let names: Vec<&String> = wc.parameters.keys().collect();
     let stop = stop_flag();
@@ -317,7 +369,14 @@ fn worst_case(a: &DesignArgs, problem: &Problem, fmu: &Fmu) -> Result<()> {
     let quiet = a.run.quiet || a.json;
     let done = thread_pool(a.run.threads)?
         .install(|| {
-            design_worst_case(problem, fmu, isolation, &stop, |r| {
+            design_worst_case(problem, fmu, isolation, &stop, saved.rounds.clone(), |r| {
+                saved.rounds.push(r.clone());
+                if let Err(e) = serde_json::to_vec(&saved)
+                    .map_err(|e| e.to_string())
+                    .and_then(|b| report::write_atomic(&checkpoint, &b))
+                {
+                    eprintln!("fmusyn: warning: {e}");
+                }
                 if !quiet {
                     let em = r.e_min.map_or("-".into(), |v| format!("{v:.6e}"));
                     let gap = r.gap.map_or("-".into(), |v| format!("{v:.3e}"));
@@ -371,6 +430,13 @@ fn worst_case(a: &DesignArgs, problem: &Problem, fmu: &Fmu) -> Result<()> {
             done.rounds.len() - 1,
             started.elapsed().as_secs_f64(),
             a.out.display()
+        );
+    }
+    if done.outcome.status == Status::Interrupted {
+        eprintln!(
+            "fmusyn: interrupted; {} finished rounds are in {} (--resume goes on from them)",
+            done.rounds.len(),
+            checkpoint.display()
         );
     }
     Ok(())

@@ -28,7 +28,9 @@ pub use isolation::{Isolation, serve, serve_stdio};
 pub use linear_constraint::{LinearConstraint, LinearConstraintSpec};
 pub use lti_constraint::{LtiConstraint, LtiKind};
 pub use lti_evaluate::{LtiCurve, LtiValue};
-pub use optimizer::{Checkpoint, Outcome, Record, Status, Timing, TrialFailure, optimize, progress};
+pub use optimizer::{
+    Checkpoint, Outcome, Record, Status, Timing, TrialFailure, optimize, optimize_from, progress,
+};
 pub use problem::{Envelope, Metric, Objective, ObjectiveKind, Options, Problem, Scenario, SignalRef, Stage};
 pub use space::{DesignSpace, DesignVar, Gain, Target};
 pub use sweep::{Axis, Cell, Sweep};

@@ -335,6 +335,16 @@ pub fn optimize(
     })
 }
 
+/// Runs Algorithm 1 on the evaluator's problem from `start`, within the problem's bounds
+/// and options: a new run with no checkpoint and no progress report.
+pub fn optimize_from(ev: &Evaluator, start: &[f64], stop: &AtomicBool) -> Result<Outcome, String> {
+    let p = ev.problem();
+    let lower: Vec<f64> = p.space.vars.iter().map(|v| v.lower).collect();
+    let upper: Vec<f64> = p.space.vars.iter().map(|v| v.upper).collect();
+    let from = Checkpoint::start(start.to_vec(), p.options.delta);
+    optimize(ev, start, from, &lower, &upper, &p.options, stop, |_, _, _| {})
+}
+
 /// The damped BFGS update (Powell) of `b` with the step `kappa -> next` and the change of
 /// the tangent model's Lagrangian gradient `sum_i z_i grad_i` between the two designs. The
 /// pieces must correspond one to one (the same constraints in the same order, as in

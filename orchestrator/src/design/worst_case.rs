@@ -16,7 +16,7 @@
 
 use super::evaluate::Evaluator;
 use super::isolation::Isolation;
-use super::optimizer::{Checkpoint, Outcome, optimize};
+use super::optimizer::{Outcome, optimize_from};
 use super::problem::Problem;
 use crate::fmu::Fmu;
 use serde::Deserialize;
@@ -105,7 +105,7 @@ impl WorstCase {
 }
 
 /// One round of the search.
-#[derive(Clone, Debug, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, Deserialize)]
 pub struct Round {
     pub round: usize,
     /// `E_m`: the design's objective over the faults found before (none in round 0).
@@ -259,10 +259,7 @@ fn run(
     stop: &AtomicBool,
 ) -> Result<Outcome, String> {
     let ev = Evaluator::build(p, fmu, false, isolation)?;
-    let lower: Vec<f64> = p.space.vars.iter().map(|v| v.lower).collect();
-    let upper: Vec<f64> = p.space.vars.iter().map(|v| v.upper).collect();
-    let from = Checkpoint::start(start.clone(), p.options.delta);
-    optimize(&ev, &start, from, &lower, &upper, &p.options, stop, |_, _, _| {})
+    optimize_from(&ev, &start, stop)
 }
 
 /// What every search of a run shares.
@@ -327,13 +324,16 @@ impl Search<'_> {
     }
 }
 
-/// The sequential iterating search from the problem's start design. `progress` sees every
-/// round as it ends.
+/// The sequential iterating search from the problem's start design, or on from the
+/// rounds `done` of an earlier run of the same problem. `progress` sees every round as it
+/// ends; a round cut short by `stop` is not reported, and the run ends with the design it
+/// was at.
 pub fn design_worst_case(
     base: &Problem,
     fmu: &Fmu,
     isolation: Option<Isolation>,
     stop: &AtomicBool,
+    done: Vec<Round>,
     mut progress: impl FnMut(&Round),
 ) -> Result<WorstCaseOutcome, String> {
     let wc = base.worst_case.clone().ok_or("the problem has no [worst_case]")?;
@@ -344,26 +344,60 @@ pub fn design_worst_case(
         isolation: isolation.clone(),
         stop,
     };
-    let mut kappa = base.space.get(&base.controller);
-    let (fault, e_max) = search.worst(&kappa, &[], 0)?;
-    let mut rounds = vec![Round {
-        round: 0,
-        e_min: None,
-        e_max,
-        gap: None,
-        design: kappa.clone(),
-        worst: fault.clone(),
-    }];
-    progress(&rounds[0]);
-    let mut faults = vec![fault];
+    let stopped = || stop.load(std::sync::atomic::Ordering::Relaxed);
+    let mut rounds = done;
+    for (k, r) in rounds.iter().enumerate() {
+        if r.round != k || r.design.len() != base.space.vars.len() || r.worst.len() != wc.parameters.len() {
+            return Err(format!(
+                "round {} does not fit the problem's variables or order",
+                r.round
+            ));
+        }
+    }
+    if let Some(r) = rounds.last() {
+        if r.gap.is_some_and(|g| g < wc.tolerance) {
+            return Err(format!("the run converged already in round {}", r.round));
+        }
+        if r.round >= wc.rounds {
+            return Err(format!(
+                "all {} rounds are done already (raise worst_case.rounds to go on)",
+                wc.rounds
+            ));
+        }
+    } else {
+        let kappa = base.space.get(&base.controller);
+        let (fault, e_max) = search.worst(&kappa, &[], 0)?;
+        if stopped() {
+            return Err("interrupted in round 0, before any design".into());
+        }
+        rounds.push(Round {
+            round: 0,
+            e_min: None,
+            e_max,
+            gap: None,
+            design: kappa,
+            worst: fault,
+        });
+        progress(&rounds[0]);
+    }
+    let mut kappa = rounds.last().expect("a round").design.clone();
+    let mut faults: Vec<Vec<f64>> = rounds.iter().map(|r| r.worst.clone()).collect();
+    let first = rounds.len();
     let mut last = None;
     let mut converged = false;
-    for round in 1..=wc.rounds {
+    for round in first..=wc.rounds {
         let p = design_problem(base, &wc, &faults)?;
         let o = run(&p, fmu, kappa.clone(), isolation.clone(), stop)?;
         kappa = o.best.kappa.clone();
         let e_min = o.best.f * p.objective_scale;
+        last = Some((p, o, faults.len()));
+        if stopped() {
+            break;
+        }
         let (fault, e_max) = search.worst(&kappa, &faults, round)?;
+        if stopped() {
+            break;
+        }
         let gap = (e_max - e_min) / e_max.abs();
         let r = Round {
             round,
@@ -375,15 +409,14 @@ pub fn design_worst_case(
         };
         progress(&r);
         rounds.push(r);
-        last = Some((p, o));
-        if gap < wc.tolerance || stop.load(std::sync::atomic::Ordering::Relaxed) {
-            converged = gap < wc.tolerance;
+        if gap < wc.tolerance {
+            converged = true;
             break;
         }
         faults.push(fault);
     }
-    let (problem, outcome) = last.expect("at least one round");
-    faults.truncate(rounds.len() - 1);
+    let (problem, outcome, used) = last.expect("at least one round");
+    faults.truncate(used);
     Ok(WorstCaseOutcome {
         rounds,
         faults,
