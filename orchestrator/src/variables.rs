@@ -78,7 +78,17 @@ pub fn apply_start_values(
                 inst.set_real(&vr, &[v])?;
             }
             VarType::Integer | VarType::Enumeration => {
-                let v: i32 = sv.value.parse().map_err(|_| bad("an integer"))?;
+                // A whole number also when written as a real one ("3.0", from a TOML float).
+                let whole = |x: f64| (x.fract() == 0.0 && x.abs() <= f64::from(i32::MAX)).then_some(x as i32);
+                let v = match sv.value.parse::<i32>() {
+                    Ok(v) => v,
+                    Err(_) => sv
+                        .value
+                        .parse::<f64>()
+                        .ok()
+                        .and_then(whole)
+                        .ok_or_else(|| bad("an integer"))?,
+                };
                 inst.set_integer(&vr, &[v])?;
             }
             VarType::Boolean => {

@@ -1,17 +1,18 @@
 //! Our plant FMUs under misuse: random call sequences through the raw FMI 2.0 C API, the
 //! way a careless or hostile importer makes them, each checked against an oracle of the
 //! standard's state machine (FMI 2.0, sections 3.2.3 and 4.2.4): calls in the wrong
-//! state, unknown value references, NaN and out-of-range values, zero, negative, NaN and
-//! huge communication steps, wrong communication points, FMU states set, serialized,
-//! corrupted and freed, several instances of both kinds at once, instances freed while
-//! others run, on every thread of the pool. Every call must return what the oracle says,
+//! state, unknown value references, values of either type through either type's getter
+//! and setter, NaN and out-of-range values, zero, negative, NaN and huge communication
+//! steps, wrong communication points, FMU states set, serialized, corrupted and freed,
+//! several instances of both kinds at once, instances freed while others run, on every
+//! thread of the pool. Every call must return what the oracle says,
 //! every failure must be logged, and nothing may crash.
 //!
 //! `FMUSYN_MISUSE_SEQUENCES` sets the sequences per FMU (default 300); the same harness
 //! runs under valgrind with `scripts/misuse-valgrind.sh`.
 
 use fmusyn_export::ffi::{Boolean, CallbackFunctions, Component, FmiString, FmuState, Status};
-use orchestrator::fmu::{Fmu, ScalarVariable};
+use orchestrator::fmu::{Fmu, ScalarVariable, VarType};
 use rayon::prelude::*;
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
 use std::ptr::{null, null_mut};
@@ -39,6 +40,8 @@ struct Api {
     reset: unsafe extern "C" fn(Component) -> Status,
     get_real: unsafe extern "C" fn(Component, *const u32, usize, *mut f64) -> Status,
     set_real: unsafe extern "C" fn(Component, *const u32, usize, *const f64) -> Status,
+    get_integer: unsafe extern "C" fn(Component, *const u32, usize, *mut c_int) -> Status,
+    set_integer: unsafe extern "C" fn(Component, *const u32, usize, *const c_int) -> Status,
     do_step: unsafe extern "C" fn(Component, f64, f64, Boolean) -> Status,
     cancel_step: unsafe extern "C" fn(Component) -> Status,
     get_status: unsafe extern "C" fn(Component, c_int, *mut Status) -> Status,
@@ -71,6 +74,8 @@ impl Api {
             reset: sym!("fmi2Reset"),
             get_real: sym!("fmi2GetReal"),
             set_real: sym!("fmi2SetReal"),
+            get_integer: sym!("fmi2GetInteger"),
+            set_integer: sym!("fmi2SetInteger"),
             do_step: sym!("fmi2DoStep"),
             cancel_step: sym!("fmi2CancelStep"),
             get_status: sym!("fmi2GetStatus"),
@@ -143,10 +148,12 @@ fn plant(name: &'static str) -> &'static Plant {
     static LAUNCHER: OnceLock<Plant> = OnceLock::new();
     static TRUSS: OnceLock<Plant> = OnceLock::new();
     static F16: OnceLock<Plant> = OnceLock::new();
+    static SPACECRAFT: OnceLock<Plant> = OnceLock::new();
     let cell = match name {
         "Launcher" => &LAUNCHER,
         "Truss" => &TRUSS,
         "F16" => &F16,
+        "Spacecraft" => &SPACECRAFT,
         _ => panic!("no plant {name}"),
     };
     cell.get_or_init(|| load_plant(name))
@@ -324,16 +331,33 @@ impl<'p> Sequence<'p> {
                 (format!("DoStep(t = {t}, h = {h})"), e, s, state)
             }
             5 | 6 => {
-                let (vr, known) = match self.rng.u8(0..4) {
-                    0 => (1_000_000, false),
+                // A variable of either type through either getter: only the matching
+                // one may answer.
+                let (vr, real, integer) = match self.rng.u8(0..4) {
+                    0 => (1_000_000, false, false),
                     _ => {
                         let v = &self.p.variables[self.rng.usize(0..self.p.variables.len())];
-                        (v.value_reference, true)
+                        (
+                            v.value_reference,
+                            v.var_type == VarType::Real,
+                            v.var_type == VarType::Integer,
+                        )
                     }
                 };
-                let mut out = 0.0;
-                let s = unsafe { (api.get_real)(c, &vr, 1, &mut out) };
-                (format!("GetReal(vr {vr})"), expect(after_init, known), s, state)
+                if self.rng.bool() {
+                    let mut out = 0.0;
+                    let s = unsafe { (api.get_real)(c, &vr, 1, &mut out) };
+                    (format!("GetReal(vr {vr})"), expect(after_init, real), s, state)
+                } else {
+                    let mut out = 0;
+                    let s = unsafe { (api.get_integer)(c, &vr, 1, &mut out) };
+                    (
+                        format!("GetInteger(vr {vr})"),
+                        expect(after_init, integer),
+                        s,
+                        state,
+                    )
+                }
             }
             7 | 8 => {
                 let causality = ["input", "parameter", "output", "unknown"][self.rng.usize(0..4)];
@@ -344,25 +368,45 @@ impl<'p> Sequence<'p> {
                     _ => var.and_then(|v| v.start_real()).unwrap_or(0.0) * (0.9 + 0.2 * self.rng.f64()),
                 };
                 let vr = var.map_or(1_000_000, |v| v.value_reference);
-                let s = unsafe { (api.set_real)(c, &vr, 1, &value) };
-                let settable = match var {
-                    None => false,
-                    Some(v) if v.causality == "input" => matches!(
-                        state,
-                        State::Instantiated | State::Initialization | State::StepComplete | State::EventMode
-                    ),
-                    Some(v) if v.causality == "parameter" && v.variability == "tunable" => matches!(
-                        state,
-                        State::Instantiated | State::Initialization | State::StepComplete | State::EventMode
-                    ),
-                    Some(v) if v.causality == "parameter" => init_states,
-                    Some(_) => false,
+                // Through the setter of the variable's type, or now and then the other one.
+                let integer = var.is_some_and(|v| v.var_type == VarType::Integer) != (self.rng.u8(0..4) == 0);
+                let (s, value) = if integer {
+                    let whole = if value.is_nan() {
+                        i32::MIN
+                    } else {
+                        value.round() as i32
+                    };
+                    (unsafe { (api.set_integer)(c, &vr, 1, &whole) }, f64::from(whole))
+                } else {
+                    (unsafe { (api.set_real)(c, &vr, 1, &value) }, value)
                 };
+                let typed = var.is_some_and(|v| (v.var_type == VarType::Integer) == integer);
+                let settable = typed
+                    && match var {
+                        None => false,
+                        Some(v) if v.causality == "input" => matches!(
+                            state,
+                            State::Instantiated
+                                | State::Initialization
+                                | State::StepComplete
+                                | State::EventMode
+                        ),
+                        Some(v) if v.causality == "parameter" && v.variability == "tunable" => matches!(
+                            state,
+                            State::Instantiated
+                                | State::Initialization
+                                | State::StepComplete
+                                | State::EventMode
+                        ),
+                        Some(v) if v.causality == "parameter" => init_states,
+                        Some(_) => false,
+                    };
                 let in_range = !value.is_nan()
                     && var.is_some_and(|v| {
                         v.min.is_none_or(|m| value >= m) && v.max.is_none_or(|m| value <= m)
                     });
-                let what = format!("SetReal({} = {value})", var.map_or("unknown", |v| &v.name));
+                let setter = if integer { "SetInteger" } else { "SetReal" };
+                let what = format!("{setter}({} = {value})", var.map_or("unknown", |v| &v.name));
                 (what, expect(settable, in_range), s, state)
             }
             9 => {
@@ -512,7 +556,7 @@ fn random_call_sequences_get_the_standard_answers_and_never_crash() {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(300);
-    for name in ["Launcher", "Truss", "F16"] {
+    for name in ["Launcher", "Truss", "F16", "Spacecraft"] {
         let p = plant(name);
         let calls: usize = (0..sequences)
             .into_par_iter()

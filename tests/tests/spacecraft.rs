@@ -45,7 +45,8 @@ fn at(t: &Trajectory, name: &str, row: usize) -> f64 {
 #[test]
 fn fmpy_gets_fmusyns_numbers_in_both_interfaces() {
     let dir = tempfile::tempdir().unwrap();
-    let ours = simulate(dir.path(), "15", &["delta1=-0.002"]);
+    // `section` is an FMI Integer: FMPy sets it through fmi2SetInteger.
+    let ours = simulate(dir.path(), "15", &["delta1=-0.002", "section=2"]);
     let script = workspace().join("tests/python/fmpy_simulate.py");
     for kind in ["CoSimulation", "ModelExchange"] {
         let theirs = dir.path().join(format!("{kind}.csv"));
@@ -54,7 +55,7 @@ fn fmpy_gets_fmusyns_numbers_in_both_interfaces() {
             .arg(fmu("Spacecraft"))
             .args(["15", "0.01"])
             .arg(&theirs)
-            .args(["--fmi-type", kind, "delta1=-0.002"])
+            .args(["--fmi-type", kind, "delta1=-0.002", "section=2"])
             .output()
             .unwrap();
         assert!(
@@ -65,7 +66,13 @@ fn fmpy_gets_fmusyns_numbers_in_both_interfaces() {
         let theirs = Trajectory::read_csv(&theirs).unwrap();
         assert_eq!(ours.names, theirs.names);
         // The response is a closed form of time: the same numbers in either interface.
-        for name in ["theta", "theta_rate", "attitude_error", "degradation"] {
+        for name in [
+            "theta",
+            "theta_rate",
+            "attitude_error",
+            "degradation",
+            "maneuver_time",
+        ] {
             let j = ours.index(name).unwrap();
             for i in 0..ours.len().min(theirs.len()) {
                 let (a, b) = (ours.row(i)[j], theirs.row(i)[j]);
@@ -204,8 +211,11 @@ fn unphysical_designs_are_one_line_errors() {
     let f = fmu("Spacecraft");
     for (start, expect) in [
         ("xi1=-0.01", "no physical section"),
-        ("section=4", "section must be 1, 2 or 3"),
-        ("retained_modes=2.5", "retained_modes must be a whole number"),
+        ("section=4", "value 4 for 'section' is above its max 3"),
+        (
+            "retained_modes=2.5",
+            "start value 'retained_modes' = \"2.5\" is not an integer",
+        ),
     ] {
         let o = fmusyn(
             dir.path(),

@@ -352,8 +352,46 @@ pub unsafe fn set_real<M: Model>(
     }
 }
 
-/// `fmi2Get/SetInteger`, `Boolean`, `String`: the models have only Real variables, so
-/// every value reference is unknown.
+/// `fmi2GetInteger`.
+///
+/// # Safety
+/// Arguments as the FMI 2.0 standard specifies.
+pub unsafe fn get_integer<M: Model>(
+    c: Component,
+    vr: *const ValueReference,
+    n: usize,
+    value: *mut c_int,
+) -> Status {
+    unsafe {
+        with::<M>(c, "fmi2GetInteger", Call::GetValues, None, |w| {
+            let vrs = slice(vr, n, "vr")?;
+            let out = slice_mut(value, n, "value")?;
+            w.inst.get_integer(vrs, out)
+        })
+    }
+}
+
+/// `fmi2SetInteger`.
+///
+/// # Safety
+/// Arguments as the FMI 2.0 standard specifies.
+pub unsafe fn set_integer<M: Model>(
+    c: Component,
+    vr: *const ValueReference,
+    n: usize,
+    value: *const c_int,
+) -> Status {
+    unsafe {
+        with::<M>(c, "fmi2SetInteger", Call::SetValues, None, |w| {
+            let vrs = slice(vr, n, "vr")?;
+            let values = slice(value, n, "value")?;
+            w.inst.set_integer(vrs, values)
+        })
+    }
+}
+
+/// `fmi2Get/SetBoolean`, `String`: the models have no such variables, so every value
+/// reference is unknown.
 ///
 /// # Safety
 /// Arguments as the FMI 2.0 standard specifies.

@@ -115,16 +115,26 @@ fn body(table: &ModelTable) -> String {
         if !v.description.is_empty() {
             let _ = write!(x, " description=\"{}\"", esc(&v.description));
         }
-        x.push_str(">\n      <Real");
-        if let Some(s) = v.start {
-            let _ = write!(x, " start=\"{s:?}\"");
-        }
-        if let Some(u) = &v.unit {
-            let _ = write!(x, " unit=\"{}\"", esc(u));
-        }
-        for (key, val) in [("min", v.min), ("max", v.max), ("nominal", v.nominal)] {
-            if let Some(val) = val {
-                let _ = write!(x, " {key}=\"{val:?}\"");
+        if v.integer {
+            // FMI 2.0 Integer: start, min and max as whole numbers, no unit or nominal.
+            x.push_str(">\n      <Integer");
+            for (key, val) in [("start", v.start), ("min", v.min), ("max", v.max)] {
+                if let Some(val) = val {
+                    let _ = write!(x, " {key}=\"{}\"", val as i32);
+                }
+            }
+        } else {
+            x.push_str(">\n      <Real");
+            if let Some(s) = v.start {
+                let _ = write!(x, " start=\"{s:?}\"");
+            }
+            if let Some(u) = &v.unit {
+                let _ = write!(x, " unit=\"{}\"", esc(u));
+            }
+            for (key, val) in [("min", v.min), ("max", v.max), ("nominal", v.nominal)] {
+                if let Some(val) = val {
+                    let _ = write!(x, " {key}=\"{val:?}\"");
+                }
             }
         }
         if let Some(s) = v.derivative_of {
@@ -213,5 +223,16 @@ mod tests {
         assert!(xml.contains("<Real unit=\"m/s\" derivative=\"2\"/>"));
         assert!(xml.contains("<Outputs>\n      <Unknown index=\"2\"/>"));
         assert!(xml.contains("<Unit name=\"1/s\"/>"));
+    }
+
+    #[test]
+    fn an_integer_parameter_is_declared_as_an_fmi_integer() {
+        let mut b = TableBuilder::new(table(1.0).info);
+        b.add(Variable::parameter("choice", 2.0).integer().min(1.0).max(3.0));
+        let xml = model_description(&b.build());
+        assert!(
+            xml.contains("<Integer start=\"2\" min=\"1\" max=\"3\"/>"),
+            "{xml}"
+        );
     }
 }

@@ -101,7 +101,7 @@ macro_rules! export_fmu {
                 n: usize,
                 v: *mut c_int,
             ) -> Status {
-                unsafe { api::no_such_values::<M>(c, "fmi2GetInteger", true, vr, n, v as *const c_void) }
+                unsafe { api::get_integer::<M>(c, vr, n, v) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetBoolean(
@@ -137,7 +137,7 @@ macro_rules! export_fmu {
                 n: usize,
                 v: *const c_int,
             ) -> Status {
-                unsafe { api::no_such_values::<M>(c, "fmi2SetInteger", false, vr, n, v as *const c_void) }
+                unsafe { api::set_integer::<M>(c, vr, n, v) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2SetBoolean(

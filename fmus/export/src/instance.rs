@@ -158,17 +158,47 @@ impl<M: Model> Instance<M> {
     }
 
     /// `fmi2GetReal`.
+    /// A value reference of the type that `integer` says (Integer or Real).
+    fn check_typed_vr(vr: u32, integer: bool) -> CallResult<usize> {
+        let i = Self::check_vr(vr)?;
+        let var = &table::<M>().variables[i];
+        if var.integer != integer {
+            let (is, use_) = if var.integer {
+                ("an Integer", "fmi2GetInteger/fmi2SetInteger")
+            } else {
+                ("a Real", "fmi2GetReal/fmi2SetReal")
+            };
+            return Err(format!("'{}' (vr {vr}) is {is}; use {use_}", var.name));
+        }
+        Ok(i)
+    }
+
+    /// `fmi2GetReal`.
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> CallResult {
+        self.get(vrs, false, out.iter_mut())
+    }
+
+    /// `fmi2GetInteger`.
+    pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> CallResult {
+        let mut values = vec![0.0; vrs.len()];
+        self.get(vrs, true, values.iter_mut())?;
+        for (o, v) in out.iter_mut().zip(values) {
+            *o = v as i32;
+        }
+        Ok(Status::Ok)
+    }
+
+    fn get<'o>(&mut self, vrs: &[u32], integer: bool, out: impl Iterator<Item = &'o mut f64>) -> CallResult {
         let t = table::<M>();
         let mut derived = false;
         for &vr in vrs {
-            derived |= t.is_derived(Self::check_vr(vr)?);
+            derived |= t.is_derived(Self::check_typed_vr(vr, integer)?);
         }
         // States are current after every step; only derivatives and other outputs lag.
         if derived || self.initializing() || self.s.model.is_none() {
             self.refresh()?;
         }
-        for (o, &vr) in out.iter_mut().zip(vrs) {
+        for (o, &vr) in out.zip(vrs) {
             *o = self.s.values[vr as usize];
         }
         Ok(Status::Ok)
@@ -176,9 +206,19 @@ impl<M: Model> Instance<M> {
 
     /// `fmi2SetReal`: all values are checked before any is written.
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
+        self.set(vrs, false, values)
+    }
+
+    /// `fmi2SetInteger`: as [`Instance::set_real`], for the Integer variables.
+    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> CallResult {
+        let values: Vec<f64> = values.iter().map(|&v| f64::from(v)).collect();
+        self.set(vrs, true, &values)
+    }
+
+    fn set(&mut self, vrs: &[u32], integer: bool, values: &[f64]) -> CallResult {
         let t = table::<M>();
         for (&vr, &value) in vrs.iter().zip(values) {
-            let var = &t.variables[Self::check_vr(vr)?];
+            let var = &t.variables[Self::check_typed_vr(vr, integer)?];
             if !var.is_settable() {
                 return Err(format!(
                     "'{}' (vr {vr}) is a calculated {}; it cannot be set",
@@ -198,12 +238,15 @@ impl<M: Model> Instance<M> {
             }
             var.check_range(value).map_err(|e| format!("{e} (vr {vr})"))?;
         }
+        // A new parameter value means a new model, built at the next use.
+        if vrs
+            .iter()
+            .any(|&vr| t.variables[vr as usize].causality == Causality::Parameter)
+        {
+            self.s.model = None;
+        }
         for (&vr, &value) in vrs.iter().zip(values) {
-            let vr = vr as usize;
-            if t.variables[vr].causality == Causality::Parameter {
-                self.s.model = None;
-            }
-            self.s.values[vr] = value;
+            self.s.values[vr as usize] = value;
         }
         self.stale = true;
         Ok(Status::Ok)

@@ -25,10 +25,13 @@ pub enum Initial {
     Calculated,
 }
 
-/// One real scalar variable. Its value reference is its position in the table.
+/// One scalar variable, Real unless marked [`Variable::integer`]. Its value reference is
+/// its position in the table; the model sees every value as `f64`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Variable {
     pub name: String,
+    /// An FMI Integer, read and written by `fmi2Get/SetInteger` only (whole numbers).
+    pub integer: bool,
     pub causality: Causality,
     pub variability: Variability,
     pub initial: Option<Initial>,
@@ -46,6 +49,7 @@ impl Variable {
     fn new(name: &str, causality: Causality, variability: Variability) -> Self {
         Variable {
             name: name.to_owned(),
+            integer: false,
             causality,
             variability,
             initial: None,
@@ -84,7 +88,13 @@ impl Variable {
         }
     }
 
-    /// Sets the unit (SI symbol, e.g. `m/s`).
+    /// Makes the variable an FMI Integer (a whole-number setting: a count, a choice).
+    pub fn integer(mut self) -> Self {
+        self.integer = true;
+        self
+    }
+
+    /// Sets the unit (SI symbol, e.g. `m/s`); Integer variables have none in FMI 2.0.
     pub fn unit(mut self, unit: &str) -> Self {
         self.unit = Some(unit.to_owned());
         self

@@ -8,11 +8,13 @@ use std::ffi::{CStr, CString, c_char, c_void};
 use std::ptr::{null, null_mut};
 use std::sync::OnceLock;
 
-/// x' = -a x + u, y = x; panics in `derivatives` when a = 13 (to test panic capture).
+/// x' = -a x + gain u, y = x, with `gain` an Integer parameter; panics in `derivatives`
+/// when a = 13 (to test panic capture).
 #[derive(Clone)]
 struct Decay {
     a: f64,
     x0: f64,
+    gain: f64,
 }
 
 impl Model for Decay {
@@ -32,6 +34,7 @@ impl Model for Decay {
             t.add(Variable::parameter("x0", 1.0));
             t.add(Variable::input("u", 0.0));
             t.state(Variable::output("x"));
+            t.add(Variable::parameter("gain", 1.0).integer().min(1.0).max(3.0));
             t.build()
         })
     }
@@ -39,6 +42,7 @@ impl Model for Decay {
         Ok(Decay {
             a: values[0],
             x0: values[1],
+            gain: values[4],
         })
     }
     fn initial_state(&self, x: &mut [f64]) {
@@ -46,7 +50,7 @@ impl Model for Decay {
     }
     fn derivatives(&self, _t: f64, x: &[f64], u: &[f64], dx: &mut [f64]) {
         assert!(self.a != 13.0, "unlucky parameter");
-        dx[0] = -self.a * x[0] + u[0];
+        dx[0] = -self.a * x[0] + self.gain * u[0];
     }
 }
 
@@ -57,7 +61,8 @@ const A: u32 = 0;
 const X0: u32 = 1;
 const U: u32 = 2;
 const X: u32 = 3;
-const DER_X: u32 = 5;
+const GAIN: u32 = 4;
+const DER_X: u32 = 6;
 
 thread_local! {
     /// The logger runs on the calling thread, so each test sees only its own messages.
@@ -144,6 +149,46 @@ fn co_simulation_steps_match_the_exact_solution() {
     assert!((x - 2.0 * (-1.0f64).exp()).abs() < 1e-9, "x(1) = {x}");
     assert!((get(c, DER_X) + x).abs() < 1e-15);
     unsafe { fmi2FreeInstance(c) };
+}
+
+#[test]
+fn an_integer_parameter_is_set_and_read_as_an_integer_only() {
+    let c = instantiate(1);
+    unsafe {
+        let (three, one) = (3, 1.0);
+        assert_eq!(fmi2SetReal(c, &GAIN, 1, &one), Status::Error);
+        assert!(
+            last_log().contains("'gain' (vr 4) is an Integer; use fmi2GetInteger/fmi2SetInteger"),
+            "{}",
+            last_log()
+        );
+        fmi2Reset(c);
+        assert_eq!(fmi2SetInteger(c, &GAIN, 1, &4), Status::Error);
+        assert!(last_log().contains("'gain' is above its max 3"), "{}", last_log());
+        fmi2Reset(c);
+        assert_eq!(fmi2SetInteger(c, &A, 1, &three), Status::Error);
+        assert!(last_log().contains("'a' (vr 0) is a Real"), "{}", last_log());
+        fmi2Reset(c);
+        assert_eq!(fmi2SetInteger(c, &GAIN, 1, &three), Status::Ok);
+        assert_eq!(fmi2SetReal(c, &U, 1, &one), Status::Ok);
+        init(c);
+        let mut gain = 0;
+        assert_eq!(fmi2GetInteger(c, &GAIN, 1, &mut gain), Status::Ok);
+        assert_eq!(gain, 3);
+        let mut out = 0.0;
+        assert_eq!(fmi2GetReal(c, &GAIN, 1, &mut out), Status::Error);
+        fmi2Reset(c);
+        assert_eq!(fmi2SetInteger(c, &GAIN, 1, &three), Status::Ok);
+        assert_eq!(fmi2SetReal(c, &U, 1, &one), Status::Ok);
+        init(c);
+        // x' = -x + 3 from x(0) = 1: the model sees the Integer as its value.
+        for k in 0..10 {
+            assert_eq!(fmi2DoStep(c, k as f64 * 0.1, 0.1, 1), Status::Ok);
+        }
+        let x = get(c, X);
+        assert!((x - (3.0 - 2.0 * (-1.0f64).exp())).abs() < 1e-9, "x(1) = {x}");
+        fmi2FreeInstance(c);
+    }
 }
 
 #[test]

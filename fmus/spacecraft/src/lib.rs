@@ -188,12 +188,14 @@ impl Model for Spacecraft {
                 );
             }
             for (name, start, unit, text) in SCALARS {
-                t.add(
-                    Variable::parameter(name, start)
-                        .unit(unit)
-                        .min(0.0)
-                        .describe(text),
-                );
+                let v = Variable::parameter(name, start).min(0.0).describe(text);
+                // Counts and choices are FMI Integers.
+                t.add(match name {
+                    "retained_modes" => v.integer(),
+                    "section" => v.integer().min(1.0).max(3.0),
+                    "elements_per_half" => v.integer().min(1.0).max(1e4),
+                    _ => v.unit(unit),
+                });
             }
             for (name, unit, text) in OUTPUTS {
                 t.add(Variable::output(name).unit(unit).describe(text));
