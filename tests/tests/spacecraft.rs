@@ -2,7 +2,7 @@
 //! behave as the seed's Fig. 3 describes, Case 1 designs the flange depth through
 //! `fmusyn design`, and designs outside the physical range are one-line errors.
 
-use fmusyn_tests::{bundled_problem_text, fmu, fmusyn, python, workspace};
+use fmusyn_tests::{bundled_problem_text, fmu, fmusyn, fmusyn_binary, python, workspace};
 use orchestrator::trajectory::Trajectory;
 use std::process::Command;
 
@@ -301,6 +301,65 @@ fn a_worst_case_run_resumes_after_its_last_round_as_if_never_stopped() {
         o.status.code() == Some(1) && err.contains("all 2 rounds are done already"),
         "{err}"
     );
+}
+
+#[test]
+fn ctrl_c_keeps_the_finished_rounds_and_a_resume_completes_the_run() {
+    use std::io::BufRead;
+    let dir = tempfile::tempdir().unwrap();
+    let rounds = |out: &str| {
+        let r: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.path().join(out).join("result.json")).unwrap())
+                .unwrap();
+        r["worst_case"]["rounds"].clone()
+    };
+    std::fs::write(
+        dir.path().join("three.toml"),
+        quick_case_2("rounds = 3\ntolerance = 0.0"),
+    )
+    .unwrap();
+    let o = fmusyn(dir.path(), &["design", "three.toml", "--out", "whole", "--quiet"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // SIGINT as soon as round 1 is printed: rounds 0 and 1 are kept, round 2 is not.
+    let mut run = Command::new(fmusyn_binary())
+        .current_dir(dir.path())
+        .args(["design", "three.toml", "--out", "part"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Read to the end: the run prints its summary after the signal.
+    let mut signalled = false;
+    for line in std::io::BufReader::new(run.stdout.take().unwrap()).lines() {
+        if !signalled && line.unwrap().starts_with("round 1: ") {
+            let pid = run.id().to_string();
+            assert!(
+                Command::new("kill")
+                    .args(["-INT", &pid])
+                    .status()
+                    .unwrap()
+                    .success()
+            );
+            signalled = true;
+        }
+    }
+    assert!(signalled, "round 1 was printed");
+    let o = run.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        o.status.success() && err.contains("interrupted; 2 finished rounds are in"),
+        "{err}"
+    );
+    let checkpoint: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("part/checkpoint.json")).unwrap())
+            .unwrap();
+    assert_eq!(checkpoint["rounds"].as_array().unwrap().len(), 2);
+    let o = fmusyn(
+        dir.path(),
+        &["design", "three.toml", "--out", "part", "--resume", "--quiet"],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(rounds("part"), rounds("whole"), "bit-identical rounds");
 }
 
 #[test]

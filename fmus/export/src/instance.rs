@@ -157,7 +157,6 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// `fmi2GetReal`.
     /// A value reference of the type that `integer` says (Integer or Real).
     fn check_typed_vr(vr: u32, integer: bool) -> CallResult<usize> {
         let i = Self::check_vr(vr)?;

@@ -432,7 +432,7 @@ fn worst_case(a: &DesignArgs, problem: &Problem, fmu: &Fmu, fmu_sha256: &str) ->
             a.out.display()
         );
     }
-    if done.outcome.status == Status::Interrupted {
+    if stop.load(std::sync::atomic::Ordering::Relaxed) {
         eprintln!(
             "fmusyn: interrupted; {} finished rounds are in {} (--resume goes on from them)",
             done.rounds.len(),
