@@ -58,6 +58,11 @@ pub fn fmu(name: &str) -> PathBuf {
     target().join("fmu").join(format!("{name}.fmu"))
 }
 
+/// The JSON file at `path` (a result, a checkpoint), parsed.
+pub fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
 /// Path of the built `fmusyn` binary.
 pub fn fmusyn_binary() -> PathBuf {
     ensure_built();

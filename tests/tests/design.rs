@@ -2,14 +2,12 @@
 //! 002 from its documented start, finite-difference sensitivities against an accurate
 //! reference, determinism across thread counts, and resuming a checkpointed run.
 
-use fmusyn_tests::{LAG_PI_PROBLEM as PI, fmusyn, fmusyn_ok as ok, lag_fmu, launcher_problem, workspace};
+use fmusyn_tests::{
+    LAG_PI_PROBLEM as PI, fmusyn, fmusyn_ok as ok, json, lag_fmu, launcher_problem, workspace,
+};
 use orchestrator::design::{Evaluator, Problem, SignalRef};
 use orchestrator::fmu::Fmu;
 use std::path::Path;
-
-fn json(path: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-}
 
 #[test]
 fn a_pi_loop_on_a_foreign_fmu_meets_its_envelopes() {

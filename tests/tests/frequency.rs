@@ -2,14 +2,11 @@
 //! gradients against finite differences, a design an H-infinity bound shapes, a pure
 //! stability design from an unstable start, and the errors a user can meet.
 
-use fmusyn_tests::{LAUNCHER_EXTRA_CONSTRAINTS, fmu, fmusyn, fmusyn_ok as ok, launcher_problem, workspace};
+use fmusyn_tests::{
+    LAUNCHER_EXTRA_CONSTRAINTS, fmu, fmusyn, fmusyn_ok as ok, json, launcher_problem, workspace,
+};
 use orchestrator::design::{Evaluator, Problem, report};
 use orchestrator::fmu::Fmu;
-use std::path::Path;
-
-fn json(path: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-}
 
 #[test]
 fn analytic_gradients_on_the_launcher_loop_match_finite_differences() {

@@ -2,14 +2,9 @@
 //! bit for bit, and an FMU that crashes with a signal or never returns from a step costs
 //! failed line-search trials, logged and reported, not the run.
 
-use fmusyn_tests::{LAG_PI_PROBLEM, fmusyn, fmusyn_binary, lag_fmu, launcher_problem, truss_problem};
+use fmusyn_tests::{LAG_PI_PROBLEM, fmusyn, fmusyn_binary, json, lag_fmu, launcher_problem, truss_problem};
 use std::os::unix::process::ExitStatusExt;
-use std::path::Path;
 use std::process::{Command, Stdio};
-
-fn json(path: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-}
 
 /// The fields of a result that must not depend on where the FMU ran.
 fn outcome(r: &serde_json::Value) -> serde_json::Value {

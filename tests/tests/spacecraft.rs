@@ -2,7 +2,7 @@
 //! behave as the seed's Fig. 3 describes, Case 1 designs the flange depth through
 //! `fmusyn design`, and designs outside the physical range are one-line errors.
 
-use fmusyn_tests::{bundled_problem_text, fmu, fmusyn, fmusyn_binary, python, workspace};
+use fmusyn_tests::{bundled_problem_text, fmu, fmusyn, fmusyn_binary, json, python, workspace};
 use orchestrator::trajectory::Trajectory;
 use std::process::Command;
 
@@ -123,8 +123,7 @@ fn case_1_shortens_the_slew_within_the_depth_limits() {
     std::fs::write(dir.path().join("case1.toml"), text).unwrap();
     let o = fmusyn(dir.path(), &["design", "case1.toml", "--out", "out", "--quiet"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let r: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.path().join("out/result.json")).unwrap()).unwrap();
+    let r = json(&dir.path().join("out/result.json"));
     assert_eq!(r["feasible"], true, "{r}");
     let (start, end) = (10.074742, r["f"].as_f64().unwrap());
     eprintln!("Case 1: maneuver time {end} s (uniform 10 cm: {start} s; seed 9.91915 s)");
@@ -257,12 +256,7 @@ fn quick_case_2(rounds: &str) -> String {
 #[test]
 fn a_worst_case_run_resumes_after_its_last_round_as_if_never_stopped() {
     let dir = tempfile::tempdir().unwrap();
-    let rounds = |out: &str| {
-        let r: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(dir.path().join(out).join("result.json")).unwrap())
-                .unwrap();
-        r["worst_case"]["rounds"].clone()
-    };
+    let rounds = |out: &str| json(&dir.path().join(out).join("result.json"))["worst_case"]["rounds"].clone();
     let two = quick_case_2("rounds = 2\ntolerance = 0.0");
     std::fs::write(dir.path().join("two.toml"), &two).unwrap();
     let o = fmusyn(dir.path(), &["design", "two.toml", "--out", "whole", "--quiet"]);
@@ -307,12 +301,7 @@ fn a_worst_case_run_resumes_after_its_last_round_as_if_never_stopped() {
 fn ctrl_c_keeps_the_finished_rounds_and_a_resume_completes_the_run() {
     use std::io::BufRead;
     let dir = tempfile::tempdir().unwrap();
-    let rounds = |out: &str| {
-        let r: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(dir.path().join(out).join("result.json")).unwrap())
-                .unwrap();
-        r["worst_case"]["rounds"].clone()
-    };
+    let rounds = |out: &str| json(&dir.path().join(out).join("result.json"))["worst_case"]["rounds"].clone();
     std::fs::write(
         dir.path().join("three.toml"),
         quick_case_2("rounds = 3\ntolerance = 0.0"),
@@ -350,9 +339,7 @@ fn ctrl_c_keeps_the_finished_rounds_and_a_resume_completes_the_run() {
         o.status.success() && err.contains("interrupted; 2 finished rounds are in"),
         "{err}"
     );
-    let checkpoint: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.path().join("part/checkpoint.json")).unwrap())
-            .unwrap();
+    let checkpoint = json(&dir.path().join("part/checkpoint.json"));
     assert_eq!(checkpoint["rounds"].as_array().unwrap().len(), 2);
     let o = fmusyn(
         dir.path(),
@@ -374,8 +361,7 @@ fn the_worst_case_search_reports_its_rounds_and_a_fault_within_the_limits() {
         stdout.contains("round 0: E_m -  E_M ") && stdout.contains("round 1: E_m "),
         "{stdout}"
     );
-    let r: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.path().join("out/result.json")).unwrap()).unwrap();
+    let r = json(&dir.path().join("out/result.json"));
     let wc = &r["worst_case"];
     let rounds = wc["rounds"].as_array().unwrap();
     assert_eq!(rounds.len(), 2, "{wc}");
