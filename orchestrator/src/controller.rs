@@ -169,7 +169,7 @@ impl Controller {
     /// Reads a controller file and returns the controller with its step references.
     pub fn load(path: &Path) -> Result<(Self, Vec<f64>), String> {
         let at = |e: String| format!("{}: {e}", path.display());
-        let text = std::fs::read_to_string(path).map_err(|e| at(e.to_string()))?;
+        let text = crate::files::read_text(path)?;
         let f: ControllerFile = toml::from_str(&text).map_err(|e| at(one_line(&e.to_string())))?;
         let c = Self::new(&f).map_err(at)?;
         let mut r = vec![0.0; c.regulated.len()];

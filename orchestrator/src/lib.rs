@@ -11,6 +11,7 @@
 
 pub mod controller;
 pub mod design;
+pub mod files;
 pub mod fmu;
 pub mod linearize;
 pub mod lti;

@@ -117,6 +117,7 @@ pub fn linearize(fmu: &Fmu, setup: &Setup) -> Result<Linearization, FmuError> {
             d.set_column(j - nx, &dy);
         }
     }
+    ev.inst.terminate()?;
     Ok(Linearization {
         states,
         inputs,

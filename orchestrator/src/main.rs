@@ -1,6 +1,17 @@
 //! `fmusyn`: the command-line front end. It parses arguments, calls the library, prints
 //! one-line errors and maps them to exit codes.
 
+/// `print!` onto fmusyn's own stdout, apart from the FMU's (see `cli::output`).
+macro_rules! out {
+    ($($arg:tt)*) => { $crate::cli::output::print(format_args!($($arg)*)) };
+}
+
+/// `println!` onto fmusyn's own stdout, apart from the FMU's (see `cli::output`).
+macro_rules! outln {
+    () => { out!("\n") };
+    ($($arg:tt)*) => { $crate::cli::output::print(format_args!("{}\n", format_args!($($arg)*))) };
+}
+
 mod cli;
 
 use anyhow::{Context, Result, anyhow, bail};
@@ -10,7 +21,7 @@ use orchestrator::fmu::{Fmu, Kind, ModelDescription, ScalarVariable};
 use orchestrator::linearize::linearize;
 use orchestrator::plot::{Panel, write_svg};
 use orchestrator::signal::Signal;
-use orchestrator::simulate::{Drive, Setup, initialize, run};
+use orchestrator::simulate::{Drive, Setup, initialize, run_observed};
 use orchestrator::trajectory::Trajectory;
 use orchestrator::variables::StartValue;
 use std::path::{Path, PathBuf};
@@ -205,7 +216,14 @@ fn main() -> ExitCode {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
     let cli = Cli::parse();
-    match dispatch(cli.command) {
+    // A worker's stdout is its socket to the parent, which it keeps apart itself.
+    if !matches!(cli.command, Command::Worker) {
+        cli::output::separate();
+        cli::signals::install();
+    }
+    let result = dispatch(cli.command);
+    cli::output::flush();
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             let chain: Vec<String> = e.chain().map(|c| c.to_string()).collect();
@@ -291,9 +309,9 @@ fn dispatch(command: Command) -> Result<()> {
 fn info(path: &Path) -> Result<()> {
     let fmu = Fmu::open(path)?;
     let md = fmu.description();
-    println!("Model       {}", md.model_name);
-    println!("File        {}", path.display());
-    println!(
+    outln!("Model       {}", md.model_name);
+    outln!("File        {}", path.display());
+    outln!(
         "FMI         {}{}",
         md.fmi_version,
         md.generation_tool
@@ -302,9 +320,9 @@ fn info(path: &Path) -> Result<()> {
             .unwrap_or_default()
     );
     if let Some(d) = md.description.as_ref().filter(|d| !d.is_empty()) {
-        println!("About       {d}");
+        outln!("About       {d}");
     }
-    println!("GUID        {}", md.guid);
+    outln!("GUID        {}", md.guid);
     for (name, iface) in [
         ("Co-Simulation", &md.co_simulation),
         ("Model Exchange", &md.model_exchange),
@@ -317,17 +335,17 @@ fn info(path: &Path) -> Result<()> {
                 .map(|(k, _)| k.as_str())
                 .collect();
             flags.sort_unstable();
-            println!("{name:<15}{} [{}]", i.model_identifier, flags.join(", "));
+            outln!("{name:<15}{} [{}]", i.model_identifier, flags.join(", "));
         }
     }
-    println!(
+    outln!(
         "States      {} continuous, {} event indicators",
         md.derivatives.len(),
         md.number_of_event_indicators
     );
     let de = &md.default_experiment;
     let show = |v: Option<f64>| v.map_or("-".to_owned(), |v| format!("{v} s"));
-    println!(
+    outln!(
         "Experiment  start {}, stop {}, step {}",
         show(de.start_time),
         show(de.stop_time),
@@ -344,7 +362,7 @@ fn info(path: &Path) -> Result<()> {
         if vars.is_empty() {
             continue;
         }
-        println!("\n{} ({}):", causality_title(causality), vars.len());
+        outln!("\n{} ({}):", causality_title(causality), vars.len());
         let width = vars.iter().map(|v| v.name.len()).max().unwrap_or(0);
         for v in vars {
             let range = match (v.min, v.max) {
@@ -355,7 +373,7 @@ fn info(path: &Path) -> Result<()> {
                     hi.map_or("inf".into(), |x| x.to_string())
                 ),
             };
-            println!(
+            outln!(
                 "  {:<width$}  {:>12}  {:<8}{range}  {}",
                 v.name,
                 v.start.as_deref().unwrap_or(""),
@@ -422,13 +440,15 @@ fn simulate(
         inputs: input.as_ref().map(Drive::table_inputs).unwrap_or_default(),
         controller: controller.as_ref().map(|(c, r)| (c, r.clone())),
     };
-    let (traj, failure) = match run(&mut inst, md, &setup, &drive) {
+    // Rows are written as they come, so that an FMU that ends the process, or a signal,
+    // leaves every row computed before it.
+    let names = orchestrator::simulate::column_names(md, &drive);
+    let rows = cli::rows::open(output, &names)?;
+    let (traj, failure) = match run_observed(&mut inst, md, &setup, &drive, &mut |t, row| rows.row(t, row)) {
         Ok(t) => (t, None),
         Err(f) => (f.partial, Some(f.error)),
     };
-    if let Some(out) = output {
-        traj.write_csv(out).map_err(|e| anyhow!(e))?;
-    }
+    rows.finish()?;
     if let Some(p) = plot {
         let columns = match &controller {
             Some((c, _)) => c.regulated.clone(),
@@ -437,33 +457,16 @@ fn simulate(
         let title = format!("{} ({})", md.model_name, path.display());
         write_svg(p, &[panel(&traj, &columns, 1.0, &title, "")?], "time (s)").map_err(|e| anyhow!(e))?;
     }
+    drop(inst);
     if let Some(e) = failure {
         let kept = match (output, traj.time.last()) {
             (Some(out), Some(t)) => format!(" (results up to t = {t} written to {})", out.display()),
+            (None, Some(t)) => format!(" (results up to t = {t} written)"),
             _ => String::new(),
         };
         bail!("{e}{kept}");
     }
-    if output.is_none() {
-        print!("{}", csv_text(&traj));
-    }
     Ok(())
-}
-
-fn csv_text(traj: &Trajectory) -> String {
-    let mut s = String::from("\"time\"");
-    for n in &traj.names {
-        s.push_str(&format!(",\"{n}\""));
-    }
-    s.push('\n');
-    for i in 0..traj.len() {
-        s.push_str(&format!("{:?}", traj.time[i]));
-        for v in traj.row(i) {
-            s.push_str(&format!(",{v:?}"));
-        }
-        s.push('\n');
-    }
-    s
 }
 
 fn panel(traj: &Trajectory, columns: &[String], scale: f64, title: &str, y_label: &str) -> Result<Panel> {
@@ -500,11 +503,11 @@ fn lin(path: &Path, start_values: Vec<StartValue>, json: bool) -> Result<()> {
     };
     let l = linearize(&fmu, &setup)?;
     if json {
-        println!("{}", serde_json::to_string_pretty(&l.to_json())?);
+        outln!("{}", serde_json::to_string_pretty(&l.to_json())?);
         return Ok(());
     }
     let table = |name: &str, m: &nalgebra::DMatrix<f64>, rows: &[String], cols: &[String]| {
-        println!(
+        outln!(
             "{name} ({} x {}), rows {}, columns {}",
             m.nrows(),
             m.ncols(),
@@ -513,10 +516,10 @@ fn lin(path: &Path, start_values: Vec<StartValue>, json: bool) -> Result<()> {
         );
         for r in m.row_iter() {
             let cells: Vec<String> = r.iter().map(|v| format!("{v:>13.6e}")).collect();
-            println!("  {}", cells.join(" "));
+            outln!("  {}", cells.join(" "));
         }
     };
-    println!("Operating point: x0 = {:?}, u0 = {:?}", l.x0, l.u0);
+    outln!("Operating point: x0 = {:?}, u0 = {:?}", l.x0, l.u0);
     table("A", &l.a, &l.states, &l.states);
     table("B", &l.b, &l.states, &l.inputs);
     table("C", &l.c, &l.outputs, &l.states);

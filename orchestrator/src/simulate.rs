@@ -78,6 +78,17 @@ pub fn output_names(md: &ModelDescription) -> Vec<String> {
     }
 }
 
+/// The recorded columns of [`run`]: the outputs, then (closed loop) the controls and
+/// the references `ref(z)`.
+pub fn column_names(md: &ModelDescription, drive: &Drive) -> Vec<String> {
+    let mut names = output_names(md);
+    if let Some((c, _)) = &drive.controller {
+        names.extend(c.controls.iter().cloned());
+        names.extend(c.regulated.iter().map(|z| format!("ref({z})")));
+    }
+    names
+}
+
 /// What drives the FMU inputs.
 #[derive(Default)]
 pub struct Drive<'a> {
@@ -115,6 +126,11 @@ pub trait Stepper {
     fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), FmuError>;
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmuError>;
     fn do_step(&mut self, h: f64) -> Result<(), FmuError>;
+    /// Ends a finished simulation (`fmi2Terminate`, where the FMU may write files or
+    /// release resources).
+    fn terminate(&mut self) -> Result<(), FmuError> {
+        Ok(())
+    }
 }
 
 impl Stepper for Instance {
@@ -133,6 +149,9 @@ impl Stepper for Instance {
     fn do_step(&mut self, h: f64) -> Result<(), FmuError> {
         Instance::do_step(self, h)
     }
+    fn terminate(&mut self) -> Result<(), FmuError> {
+        Instance::terminate(self)
+    }
 }
 
 /// Simulates an initialized instance from `setup.start_time` to `setup.stop_time`.
@@ -145,6 +164,18 @@ pub fn run<P: Stepper>(
     md: &ModelDescription,
     setup: &Setup,
     drive: &Drive,
+) -> Result<Trajectory, Box<Failure>> {
+    run_observed(inst, md, setup, drive, &mut |_, _| {})
+}
+
+/// [`run`], with `on_row` called on every row (its time and values) as soon as it is
+/// recorded, for callers that write results as they come.
+pub fn run_observed<P: Stepper>(
+    inst: &mut P,
+    md: &ModelDescription,
+    setup: &Setup,
+    drive: &Drive,
+    on_row: &mut dyn FnMut(f64, &[f64]),
 ) -> Result<Trajectory, Box<Failure>> {
     let grid = match setup.grid() {
         Ok(g) => g,
@@ -159,13 +190,8 @@ pub fn run<P: Stepper>(
         }
     };
     let outputs = output_names(md);
-    let mut names = outputs.clone();
-    if let Some((c, _)) = &drive.controller {
-        names.extend(c.controls.iter().cloned());
-        names.extend(c.regulated.iter().map(|z| format!("ref({z})")));
-    }
-    let mut traj = Trajectory::new(names);
-    match run_into(inst, md, &grid, drive, &outputs, &mut traj) {
+    let mut traj = Trajectory::new(column_names(md, drive));
+    match run_into(inst, md, &grid, drive, &outputs, &mut traj, on_row).and_then(|()| inst.terminate()) {
         Ok(()) => Ok(traj),
         Err(error) => Err(Box::new(Failure { partial: traj, error })),
     }
@@ -178,6 +204,7 @@ fn run_into<P: Stepper>(
     drive: &Drive,
     outputs: &[String],
     traj: &mut Trajectory,
+    on_row: &mut dyn FnMut(f64, &[f64]),
 ) -> Result<(), FmuError> {
     let fmu = inst.label().to_owned();
     let out_vrs = real_vrs(md, &fmu, outputs)?;
@@ -263,6 +290,7 @@ fn run_into<P: Stepper>(
             }
         }
         traj.push(t, &row);
+        on_row(t, &row);
         if let Some(&next) = grid.get(k + 1) {
             inst.do_step(next - t)?;
         }

@@ -81,8 +81,7 @@ impl Trajectory {
         let mut reader = csv::ReaderBuilder::new()
             .trim(csv::Trim::All)
             .comment(Some(b'#'))
-            .from_path(path)
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+            .from_reader(crate::files::open_regular(path)?);
         let headers = reader
             .headers()
             .map_err(|e| format!("{}: {e}", path.display()))?
@@ -130,20 +129,30 @@ impl Trajectory {
         use std::io::Write;
         let err = |e: std::io::Error| format!("{}: {e}", path.display());
         let mut out = std::io::BufWriter::new(std::fs::File::create(path).map_err(err)?);
-        let header: Vec<String> = std::iter::once("time")
-            .chain(self.names.iter().map(String::as_str))
-            .map(|n| format!("\"{}\"", n.replace('"', "\"\"")))
-            .collect();
-        writeln!(out, "{}", header.join(",")).map_err(err)?;
+        write_csv_header(&mut out, &self.names).map_err(err)?;
         for i in 0..self.len() {
-            write!(out, "{:?}", self.time[i]).map_err(err)?;
-            for v in self.row(i) {
-                write!(out, ",{v:?}").map_err(err)?;
-            }
-            writeln!(out).map_err(err)?;
+            write_csv_row(&mut out, self.time[i], self.row(i)).map_err(err)?;
         }
         out.flush().map_err(err)
     }
+}
+
+/// The CSV header of [`Trajectory::write_csv`]: `"time"`, then the quoted names.
+pub fn write_csv_header(out: &mut impl std::io::Write, names: &[String]) -> std::io::Result<()> {
+    let header: Vec<String> = std::iter::once("time")
+        .chain(names.iter().map(String::as_str))
+        .map(|n| format!("\"{}\"", n.replace('"', "\"\"")))
+        .collect();
+    writeln!(out, "{}", header.join(","))
+}
+
+/// One CSV row of [`Trajectory::write_csv`]; every number reads back to the same bits.
+pub fn write_csv_row(out: &mut impl std::io::Write, time: f64, row: &[f64]) -> std::io::Result<()> {
+    write!(out, "{time:?}")?;
+    for v in row {
+        write!(out, ",{v:?}")?;
+    }
+    writeln!(out)
 }
 
 #[cfg(test)]

@@ -9,9 +9,15 @@
  *   OMIT_SYMBOL   fmi2GetRealStatus is not exported
  *   CRASH_ABOVE=v fmi2DoStep writes through a null pointer (SIGSEGV) when u > v
  *   HANG_ABOVE=v  fmi2DoStep never returns when u > v
+ *   EXIT_ABOVE=v  fmi2DoStep calls exit(0) when u > v
+ *   PRINT_STDOUT  fmi2DoStep prints a line to stdout
+ *   CRASH_IN_FREE fmi2FreeInstance writes through a null pointer
+ *
+ * fmi2Terminate appends a line to the file $LAG_TERMINATE_LOG when that is set.
  */
 #include <math.h>
 #include <stddef.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -81,7 +87,13 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String 
     return m;
 }
 
-EXPORT void fmi2FreeInstance(fmi2Component c) { free(c); }
+EXPORT void fmi2FreeInstance(fmi2Component c) {
+#ifdef CRASH_IN_FREE
+    static int *volatile nowhere = NULL;
+    *nowhere = 1;
+#endif
+    free(c);
+}
 EXPORT fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean td, fmi2Real tol, fmi2Real start, fmi2Boolean sd, fmi2Real stop) {
     (void)td; (void)tol; (void)sd; (void)stop;
     ((Lag *)c)->time = start;
@@ -89,7 +101,15 @@ EXPORT fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean td, fmi2Real 
 }
 EXPORT fmi2Status fmi2EnterInitializationMode(fmi2Component c) { (void)c; return fmi2OK; }
 EXPORT fmi2Status fmi2ExitInitializationMode(fmi2Component c) { (void)c; return fmi2OK; }
-EXPORT fmi2Status fmi2Terminate(fmi2Component c) { (void)c; return fmi2OK; }
+EXPORT fmi2Status fmi2Terminate(fmi2Component c) {
+    const char *log = getenv("LAG_TERMINATE_LOG");
+    FILE *f = log ? fopen(log, "a") : NULL;
+    if (f) {
+        fprintf(f, "terminate %s at t = %g\n", ((Lag *)c)->name, ((Lag *)c)->time);
+        fclose(f);
+    }
+    return fmi2OK;
+}
 EXPORT fmi2Status fmi2Reset(fmi2Component c) { start_values(c); return fmi2OK; }
 
 EXPORT fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Real value[]) {
@@ -158,6 +178,12 @@ EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolea
 #ifdef HANG_ABOVE
     if (m->v[0] > HANG_ABOVE)
         for (;;) sleep(1);
+#endif
+#ifdef EXIT_ABOVE
+    if (m->v[0] > EXIT_ABOVE) exit(0);
+#endif
+#ifdef PRINT_STDOUT
+    printf("lag: stepping from t = %g\n", t);
 #endif
 #ifdef HUGE_LOG
     /* Every step logs a message of 50 million characters, and the step from t = 0.5 fails. */

@@ -63,6 +63,18 @@ pub fn json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
+/// Writes a zip archive of `entries` (name, bytes) in order, as a hand-made FMU.
+pub fn zip_with(path: &Path, entries: &[(&str, &[u8])]) {
+    use std::io::Write;
+    let mut z = zip::ZipWriter::new(std::fs::File::create(path).expect("create the archive"));
+    for (name, data) in entries {
+        z.start_file(*name, zip::write::SimpleFileOptions::default())
+            .expect("an entry");
+        z.write_all(data).expect("write the entry");
+    }
+    z.finish().expect("finish the archive");
+}
+
 /// Path of the built `fmusyn` binary.
 pub fn fmusyn_binary() -> PathBuf {
     ensure_built();

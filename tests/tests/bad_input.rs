@@ -1,10 +1,8 @@
 //! Bad input, one case each: a one-line error that names the file and the problem, a
 //! non-zero exit, no panic, and results computed before the failure kept.
 
-use fmusyn_tests::{fmu, fmusyn, lag_fmu, workspace};
-use std::io::Write;
+use fmusyn_tests::{fmu, fmusyn, lag_fmu, workspace, zip_with};
 use std::path::{Path, PathBuf};
-use zip::write::SimpleFileOptions;
 
 /// Runs fmusyn and checks the failure contract; returns stderr.
 fn fails(dir: &Path, args: &[&str], file: &str, problem: &str) -> String {
@@ -16,15 +14,6 @@ fn fails(dir: &Path, args: &[&str], file: &str, problem: &str) -> String {
     assert!(err.contains(file), "{err:?} should name {file}");
     assert!(err.contains(problem), "{err:?} should say {problem:?}");
     err
-}
-
-fn zip_with(path: &Path, entries: &[(&str, &[u8])]) {
-    let mut z = zip::ZipWriter::new(std::fs::File::create(path).unwrap());
-    for (name, data) in entries {
-        z.start_file(*name, SimpleFileOptions::default()).unwrap();
-        z.write_all(data).unwrap();
-    }
-    z.finish().unwrap();
 }
 
 fn lag_xml() -> String {

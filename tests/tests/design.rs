@@ -235,7 +235,18 @@ fn the_launcher_design_reaches_the_seed_violation_from_the_documented_start() {
 
 #[test]
 fn ctrl_c_ends_the_run_with_the_best_design_written() {
+    a_signal_ends_the_run_with_the_best_design_written("-INT");
+}
+
+#[test]
+fn sigterm_ends_the_run_like_ctrl_c_and_leaves_no_unpack_folder() {
+    a_signal_ends_the_run_with_the_best_design_written("-TERM");
+}
+
+/// Sends `signal` (a `kill` option) to a design run after its first checkpoint.
+fn a_signal_ends_the_run_with_the_best_design_written(signal: &str) {
     let dir = tempfile::tempdir().unwrap();
+    let temp = tempfile::tempdir().unwrap();
     // Minimum pitch-nozzle energy under the tracking envelopes: tens of iterations.
     let text = std::fs::read_to_string(launcher_problem(dir.path()))
         .unwrap()
@@ -247,6 +258,7 @@ fn ctrl_c_ends_the_run_with_the_best_design_written() {
     let child = std::process::Command::new(fmusyn_tests::fmusyn_binary())
         .current_dir(dir.path())
         .args(["design", "energy.toml", "--out", "out", "--quiet"])
+        .env("TMPDIR", temp.path())
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
@@ -258,7 +270,7 @@ fn ctrl_c_ends_the_run_with_the_best_design_written() {
         std::thread::sleep(std::time::Duration::from_millis(2));
     }
     let kill = std::process::Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
+        .args([signal, &child.id().to_string()])
         .status()
         .unwrap();
     assert!(kill.success());
@@ -274,6 +286,11 @@ fn ctrl_c_ends_the_run_with_the_best_design_written() {
         r["iterations"]
     );
     assert!(r["design"].as_object().unwrap().len() == 27);
+    assert_eq!(
+        std::fs::read_dir(temp.path()).unwrap().count(),
+        0,
+        "no unpack folder left"
+    );
 }
 
 #[test]

@@ -5,6 +5,7 @@
 
 use fmusyn_tests::workspace;
 use orchestrator::design::Problem;
+use orchestrator::design::report::{derived_file_names, is_plain_file_name};
 use orchestrator::fmu::{Fmu, ModelDescription};
 use std::path::Path;
 
@@ -36,14 +37,20 @@ fn every_kept_fuzz_input_parses_or_fails_cleanly() {
     let archives = replay("fmu_archive", |path, _| {
         let _ = Fmu::open(path);
     });
-    let problems = replay("problem_file", |_, bytes| {
-        if let Ok(text) = std::str::from_utf8(bytes) {
-            let _ = Problem::from_text(Path::new("fuzz.toml"), text);
+    let files_of = |_: &Path, bytes: &[u8]| {
+        if let Ok(text) = std::str::from_utf8(bytes)
+            && let Ok(p) = Problem::from_text(Path::new("fuzz.toml"), text)
+        {
+            // The file_names target: every derived file name stays in the output folder.
+            for name in derived_file_names(&p) {
+                assert!(is_plain_file_name(&name), "{name:?}");
+            }
         }
-    });
+    };
+    let problems = replay("problem_file", files_of) + replay("file_names", files_of);
     eprintln!("replayed {descriptions} model descriptions, {archives} archives, {problems} problem files");
     assert!(
-        descriptions >= 2 && archives >= 3 && problems >= 2,
+        descriptions >= 2 && archives >= 3 && problems >= 3,
         "the seed corpus is missing"
     );
 }

@@ -8,8 +8,10 @@ use orchestrator::design::{
     report,
 };
 use orchestrator::fmu::Fmu;
+use orchestrator::fmu::foreign;
 use serde_json::json;
 use std::path::Path;
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 /// How a design run reports and where it resumes.
@@ -28,7 +30,12 @@ pub struct DesignArgs<'a> {
 /// The SHA-256 of a file's bytes, in hex.
 fn file_sha256(path: &Path) -> Result<String> {
     use sha2::{Digest, Sha256};
-    let bytes = std::fs::read(path).map_err(|e| anyhow!("{}: {e}", path.display()))?;
+    use std::io::Read;
+    let mut bytes = Vec::new();
+    orchestrator::files::open_regular(path)
+        .map_err(|e| anyhow!(e))?
+        .read_to_end(&mut bytes)
+        .map_err(|e| anyhow!("{}: {e}", path.display()))?;
     Ok(Sha256::digest(&bytes)
         .iter()
         .map(|b| format!("{b:02x}"))
@@ -63,6 +70,56 @@ struct SavedRounds {
     problem_sha256: String,
     fmu_sha256: String,
     rounds: Vec<Round>,
+}
+
+/// Checks a design checkpoint against the problem it is resumed on.
+fn validate(s: &Saved, problem: &Problem) -> Result<(), String> {
+    let stages = problem.options.stages.len();
+    if s.stage > stages {
+        return Err(format!("stage {} of a problem with {stages} stages", s.stage + 1));
+    }
+    if s.stages.len() != s.stage {
+        return Err(format!(
+            "{} stage summaries for {} finished stages",
+            s.stages.len(),
+            s.stage
+        ));
+    }
+    s.state.validate(problem.space.vars.len())
+}
+
+/// What `result.json` holds if the process ends before the run does (an FMU that calls
+/// exit, a second signal): the design the run was at, marked as failed. The returned
+/// cell is kept up to date by the run.
+fn arm_rescue(out: &Path, problem: &Problem, kappa: &[f64]) -> Arc<Mutex<serde_json::Value>> {
+    let partial = Arc::new(Mutex::new(rescued(problem, kappa, None, 0)));
+    let (cell, path) = (partial.clone(), out.join("result.json"));
+    foreign::set_rescue(move || {
+        if let Ok(v) = cell.try_lock() {
+            let _ = serde_json::to_vec_pretty(&*v)
+                .map_err(|e| e.to_string())
+                .and_then(|b| report::write_atomic(&path, &b));
+        }
+    });
+    partial
+}
+
+/// The content of a rescued `result.json`.
+fn rescued(
+    problem: &Problem,
+    kappa: &[f64],
+    max_violation: Option<f64>,
+    iterations: usize,
+) -> serde_json::Value {
+    json!({
+        "status": "Failed",
+        "error": "fmusyn ended before the run did (an FMU that ended the process, or a second signal); this is the design the run was at",
+        "design": report::design_json(problem, kappa),
+        "max_violation": max_violation,
+        "iterations": iterations,
+        "problem": problem.path.display().to_string(),
+        "problem_sha256": problem.sha256,
+    })
 }
 
 /// Fails unless the problem file and the FMU are those the checkpoint was written for
@@ -140,20 +197,20 @@ pub fn design(a: DesignArgs) -> Result<()> {
     if let Some(n) = a.run.max_iterations {
         problem.options.max_iterations = n;
     }
+    let _lock = super::out_lock::lock(a.out)?;
     let fmu = Fmu::open(&problem.fmu)?;
     let fmu_sha256 = file_sha256(&problem.fmu)?;
     let at = |e: String| anyhow!("{}: {e}", a.problem.display());
-    std::fs::create_dir_all(a.out).map_err(|e| anyhow!("{}: {e}", a.out.display()))?;
     if problem.worst_case.is_some() {
         return worst_case(&a, &problem, &fmu, &fmu_sha256);
     }
     let checkpoint = a.out.join("checkpoint.json");
     let kappa0 = problem.space.get(&problem.controller);
     let mut saved = if a.resume {
-        let text =
-            std::fs::read_to_string(&checkpoint).map_err(|e| anyhow!("{}: {e}", checkpoint.display()))?;
+        let text = orchestrator::files::read_text(&checkpoint).map_err(|e| anyhow!(e))?;
         let mut s: Saved =
             serde_json::from_str(&text).map_err(|e| anyhow!("{}: {e}", checkpoint.display()))?;
+        validate(&s, &problem).map_err(|e| anyhow!("{}: {e}", checkpoint.display()))?;
         unchanged(
             &a,
             &checkpoint,
@@ -176,6 +233,9 @@ pub fn design(a: DesignArgs) -> Result<()> {
     };
     let lower: Vec<f64> = problem.space.vars.iter().map(|v| v.lower).collect();
     let upper: Vec<f64> = problem.space.vars.iter().map(|v| v.upper).collect();
+    let partial = arm_rescue(a.out, &problem, &saved.state.kappa);
+    // Kept until the results are written: freeing their FMU instances may crash.
+    let mut evaluators = Vec::new();
     let stop = stop_flag();
     let started = Instant::now();
     let threads = thread_pool(a.run.threads)?;
@@ -216,7 +276,9 @@ pub fn design(a: DesignArgs) -> Result<()> {
                     &upper,
                     &problem.options,
                     &stop,
-                    |r, _, state| {
+                    |r, point, state| {
+                        *partial.lock().unwrap_or_else(|e| e.into_inner()) =
+                            rescued(&problem, &point.kappa, Some(r.max_violation), r.iteration);
                         bar.set_position(r.iteration as u64);
                         bar.set_message(format!(
                             "max violation {:.3e}  f {:.3e}  g {}  step {:.2e}  sims {}",
@@ -255,7 +317,7 @@ pub fn design(a: DesignArgs) -> Result<()> {
             summary["workers"] = json!({ "started": started, "lost": lost });
         }
         if !a.run.quiet && !a.json {
-            println!(
+            outln!(
                 "{} stage: {:?} after {} iterations, {} simulations, {:.2} s, max violation {:.3e}",
                 stage_name(stage),
                 outcome.status,
@@ -273,6 +335,7 @@ pub fn design(a: DesignArgs) -> Result<()> {
         saved.state = Checkpoint::start(outcome.best.kappa.clone(), problem.options.delta);
         let interrupted = outcome.status == Status::Interrupted;
         let curves = curve_pairs(&ev, &outcome.initial.kappa, &outcome.best.kappa).map_err(at)?;
+        evaluators.push(ev);
         last = Some((stage, outcome, curves));
         if interrupted {
             break;
@@ -299,11 +362,14 @@ pub fn design(a: DesignArgs) -> Result<()> {
     result["stages"] = json!(saved.stages);
     report::write_all(a.out, &problem, &outcome, &saved.finished, &result, &curves)
         .map_err(|e| anyhow!(e))?;
+    foreign::clear_rescue();
+    super::output::flush();
+    drop(evaluators);
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&result)?);
+        outln!("{}", serde_json::to_string_pretty(&result)?);
     } else if !a.run.quiet {
-        print!("{}", report::table(&report::constraints(&problem, &outcome.best)));
-        println!(
+        out!("{}", report::table(&report::constraints(&problem, &outcome.best)));
+        outln!(
             "{:?}: max violation {:.3e} (start {:.3e}), {} simulations, {:.2} s; report in {}",
             outcome.status,
             outcome.best.max_violation(),
@@ -336,8 +402,7 @@ fn worst_case(a: &DesignArgs, problem: &Problem, fmu: &Fmu, fmu_sha256: &str) ->
     let at = |e: String| anyhow!("{}: {e}", a.problem.display());
     let checkpoint = a.out.join("checkpoint.json");
     let rounds = if a.resume {
-        let text =
-            std::fs::read_to_string(&checkpoint).map_err(|e| anyhow!("{}: {e}", checkpoint.display()))?;
+        let text = orchestrator::files::read_text(&checkpoint).map_err(|e| anyhow!(e))?;
         let s: SavedRounds = serde_json::from_str(&text).map_err(|e| {
             anyhow!(
                 "{}: not the checkpoint of a worst-case run: {e}",
@@ -380,7 +445,7 @@ fn worst_case(a: &DesignArgs, problem: &Problem, fmu: &Fmu, fmu_sha256: &str) ->
                 if !quiet {
                     let em = r.e_min.map_or("-".into(), |v| format!("{v:.6e}"));
                     let gap = r.gap.map_or("-".into(), |v| format!("{v:.3e}"));
-                    println!(
+                    outln!(
                         "round {}: E_m {em}  E_M {:.6e}  E_d {gap}  ({:.1} s)",
                         r.round,
                         r.e_max,
@@ -416,9 +481,9 @@ fn worst_case(a: &DesignArgs, problem: &Problem, fmu: &Fmu, fmu_sha256: &str) ->
         .collect();
     report::write_all(a.out, &done.problem, &done.outcome, &history, &result, &[]).map_err(|e| anyhow!(e))?;
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&result)?);
+        outln!("{}", serde_json::to_string_pretty(&result)?);
     } else if !a.run.quiet {
-        println!(
+        outln!(
             "{}: E_M {:.6e} at the worst fault, E_d {}, {} rounds, {:.1} s; report in {}",
             if done.converged {
                 "Converged"
@@ -464,10 +529,10 @@ pub fn check(
             "f": point.f, "g": point.g, "max_violation": point.max_violation(),
             "feasible": point.g.is_none_or(|g| g <= 0.0), "constraints": rows,
         });
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        outln!("{}", serde_json::to_string_pretty(&v)?);
     } else {
-        print!("{}", report::table(&rows));
-        println!(
+        out!("{}", report::table(&rows));
+        outln!(
             "f (soft) {:.5e}, g (hard) {}, max violation {:.5e}",
             point.f,
             point.g.map_or("-".into(), |g| format!("{g:.5e}")),

@@ -1,12 +1,14 @@
 //! Command implementations of the `fmusyn` binary that are more than a few lines.
 
 pub mod design;
+pub mod out_lock;
+pub mod output;
+pub mod rows;
+pub mod signals;
 pub mod sweep;
 
 use anyhow::{Result, anyhow, bail};
 use orchestrator::design::Isolation;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 /// Options of every command that runs designs.
@@ -77,15 +79,4 @@ pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
         .map_err(|e| anyhow!("cannot start the thread pool: {e}"))
 }
 
-/// A flag that the first Ctrl-C sets (runs then stop at their next iteration and keep
-/// what they have); a second Ctrl-C ends the process at once.
-pub fn stop_flag() -> Arc<AtomicBool> {
-    let stop = Arc::new(AtomicBool::new(false));
-    let flag = stop.clone();
-    let _ = ctrlc::set_handler(move || {
-        if flag.swap(true, Ordering::SeqCst) {
-            std::process::exit(130);
-        }
-    });
-    stop
-}
+pub use signals::stop_flag;

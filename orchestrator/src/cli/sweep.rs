@@ -67,7 +67,7 @@ fn cell_dir(out: &Path, index: usize) -> PathBuf {
 
 /// A finished run of an earlier sweep of the same problem file and bounds, for `--resume`.
 fn earlier(path: &Path, problem: &Problem, bounds: &Value) -> Option<Run> {
-    let v: Value = serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()?;
+    let v: Value = serde_json::from_str(&orchestrator::files::read_text(path).ok()?).ok()?;
     let finished = v["status"].as_str().is_some_and(|s| s != "interrupted");
     if !finished || v["problem_sha256"] != json!(problem.sha256) || &v["bounds"] != bounds {
         return None;
@@ -176,6 +176,7 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
         Some(o) => o.label(),
         None => bail!("{file}: a sweep compares objective values, so it needs an [objective]"),
     };
+    let _lock = super::out_lock::lock(a.out)?;
     let fmu = Fmu::open(&base.fmu)?;
     let unit = fmu
         .description()
@@ -185,7 +186,6 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
         Some(u) => format!("{objective_name} ({u})"),
         None => objective_name,
     };
-    std::fs::create_dir_all(a.out).map_err(|e| anyhow!("{}: {e}", a.out.display()))?;
     let cells = sweep.cells();
     let jobs: Vec<(usize, Cell, usize)> = cells
         .iter()
@@ -259,8 +259,8 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
         .filter_map(|r| r.as_ref().ok());
     let (count, time): (usize, f64) = designs.fold((0, 0.0), |(n, t), r| (n + 1, t + r.wall_time_s));
     if !a.run.quiet {
-        print!("{}", table(&sweep, &objective_name, &results));
-        println!(
+        out!("{}", table(&sweep, &objective_name, &results));
+        outln!(
             "{} cells x {} starts in {wall:.1} s wall time ({:.2} s per design on average); report in {}",
             cells.len(),
             sweep.starts,

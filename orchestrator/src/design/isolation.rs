@@ -8,7 +8,8 @@
 //! so isolated and in-process runs give the same results. The first request is `Hello`
 //! with the problem file's path and text and the parent's unpacked FMU directory (a worker
 //! that crashes leaves no files behind); the worker then answers one request at a time,
-//! ignores SIGINT (the parent decides when a run ends) and exits when the socket closes.
+//! ignores SIGINT (the parent decides when a run ends) and exits when the socket closes
+//! or its parent is gone.
 
 use super::evaluate::Evaluator;
 use super::problem::Problem;
@@ -328,6 +329,7 @@ pub fn serve(mut input: impl Read, mut output: impl Write) -> Result<(), String>
 /// [`serve`] on stdin and stdout, with the FMU's own writes to stdout sent to stderr and
 /// SIGINT ignored: the body of `fmusyn worker`.
 pub fn serve_stdio() -> Result<(), String> {
+    exit_with_parent();
     // SAFETY: dup and dup2 on the standard descriptors, which are open; the duplicates are
     // owned by the files made from them and nothing else uses them. SIG_IGN is a valid
     // disposition.
@@ -344,6 +346,25 @@ pub fn serve_stdio() -> Result<(), String> {
         )
     };
     serve(io::BufReader::new(input), output)
+}
+
+/// Ends this worker as soon as its parent is gone, even while the FMU is busy in a call
+/// that never returns (an idle worker also ends when the socket closes). A watchdog
+/// thread notices that the process was handed to another parent. `PR_SET_PDEATHSIG` is
+/// not used: it fires when the parent's spawning *thread* ends, and the threads of a
+/// run's pool may end before the run does.
+fn exit_with_parent() {
+    // SAFETY: getppid has no preconditions.
+    let parent = unsafe { libc::getppid() };
+    std::thread::spawn(move || {
+        loop {
+            std::thread::sleep(Duration::from_millis(50));
+            // SAFETY: as above; _exit ends the process without touching the FMU's state.
+            if unsafe { libc::getppid() } != parent {
+                unsafe { libc::_exit(1) }
+            }
+        }
+    });
 }
 
 #[cfg(test)]

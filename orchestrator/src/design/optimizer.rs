@@ -111,6 +111,56 @@ pub struct Checkpoint {
 }
 
 impl Checkpoint {
+    /// Checks a state read back from a file against a problem with `q` design variables:
+    /// every length, and every number finite.
+    pub fn validate(&self, q: usize) -> Result<(), String> {
+        if self.kappa.len() != q {
+            return Err(format!(
+                "the design has {} values; the problem has {q} design variables",
+                self.kappa.len()
+            ));
+        }
+        if let Some(v) = self.kappa.iter().find(|v| !v.is_finite()) {
+            return Err(format!("the design has the value {v}, which is not finite"));
+        }
+        if !(self.delta.is_finite() && self.delta > 0.0) {
+            return Err(format!(
+                "the trust weight {} is not a positive number",
+                self.delta
+            ));
+        }
+        if !(self.metric.is_empty() || self.metric.len() == q * q) {
+            return Err(format!(
+                "the metric has {} entries, not {} ({q} x {q})",
+                self.metric.len(),
+                q * q
+            ));
+        }
+        if self.metric.iter().any(|v| !v.is_finite()) {
+            return Err("the metric has a value that is not finite".into());
+        }
+        // A started run has its row 0 and one row per iteration; a new one has none.
+        let fresh = self.history.is_empty() && self.iteration == 0;
+        if !fresh && self.history.len() != self.iteration + 1 {
+            return Err(format!(
+                "{} history rows for {} iterations",
+                self.history.len(),
+                self.iteration
+            ));
+        }
+        if let Some(r) = self
+            .history
+            .iter()
+            .find(|r| !(r.f.is_finite() && r.max_violation.is_finite()))
+        {
+            return Err(format!(
+                "history row {} has a value that is not finite",
+                r.iteration
+            ));
+        }
+        Ok(())
+    }
+
     /// The state of a new run from `kappa` with trust weight `delta`.
     pub fn start(kappa: Vec<f64>, delta: f64) -> Self {
         Checkpoint {

@@ -371,10 +371,33 @@ fn position(text: &str, offset: usize) -> String {
     format!("line {line}, column {column}")
 }
 
+/// Longest name accepted for a scenario, a constraint, a plant variant or a signal, in
+/// bytes: names go into file names, plots and every row of `result.json`.
+pub const MAX_NAME_BYTES: usize = 200;
+
+/// Refuses a name that is too long or holds control characters.
+fn check_name(what: &str, name: &str) -> Result<(), String> {
+    if name.len() > MAX_NAME_BYTES {
+        let head: String = name.chars().take(40).collect();
+        return Err(format!(
+            "{what} \"{}...\" is {} bytes long; names have at most {MAX_NAME_BYTES}",
+            head.escape_debug(),
+            name.len()
+        ));
+    }
+    if name.chars().any(char::is_control) {
+        return Err(format!(
+            "{what} \"{}\" holds a control character",
+            name.escape_debug()
+        ));
+    }
+    Ok(())
+}
+
 impl Problem {
     /// Reads and validates `path`. Errors start with the file name.
     pub fn load(path: &Path) -> Result<Problem, String> {
-        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let text = crate::files::read_text(path)?;
         Self::from_text(path, &text)
     }
 
@@ -437,10 +460,15 @@ impl Problem {
                 })
                 .collect::<Vec<_>>()
         };
+        for name in file.plant.variants.keys() {
+            check_name("plant variant", name)?;
+        }
         let mut scenarios = Vec::new();
+        let mut scenario_names = std::collections::HashSet::new();
         for (i, s) in file.scenarios.iter().enumerate() {
+            check_name(&format!("scenario {}: name", i + 1), &s.name)?;
             let key = format!("scenario {} ('{}')", i + 1, s.name);
-            if scenarios.iter().any(|o: &Scenario| o.name == s.name) {
+            if !scenario_names.insert(s.name.as_str()) {
                 return Err(format!("{key}: the name is used twice"));
             }
             let variant = s
@@ -485,6 +513,8 @@ impl Problem {
             let mut envelopes = Vec::new();
             for e in &s.envelopes {
                 let raw = e.signal.get_ref();
+                check_name("envelope signal", raw)
+                    .map_err(|why| format!("{}: {key}: {why}", at(&e.signal)))?;
                 let signal = SignalRef::parse(raw);
                 if signal.rate && !controller.controls.contains(&signal.column) {
                     return Err(format!(
@@ -623,8 +653,10 @@ impl Problem {
         if scenarios.is_empty() && lti.is_empty() {
             return Err("nothing to design for: no [[scenario]] and no [[abscissa]], [[hinf]], [[h2]] or [[variance]]".into());
         }
-        for (i, k) in lti.iter().enumerate() {
-            if lti[..i].iter().any(|o| o.name == k.name) {
+        let mut lti_names = std::collections::HashSet::new();
+        for k in &lti {
+            check_name(k.kind.label(), &k.name)?;
+            if !lti_names.insert(k.name.as_str()) {
                 return Err(format!("{} '{}': the name is used twice", k.kind.label(), k.name));
             }
             if let Some(v) = k.variants.iter().find(|v| !variants.contains_key(*v)) {

@@ -117,7 +117,7 @@ pub fn result_json(problem: &Problem, outcome: &Outcome, simulations: usize, wal
 /// Reads the design of a `result.json` (or any JSON with a `design` map) as a vector in
 /// the problem's variable order.
 pub fn read_design(problem: &Problem, path: &Path) -> Result<Vec<f64>, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let text = crate::files::read_text(path)?;
     let v: Value = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
     let design = v
         .get("design")
@@ -211,9 +211,11 @@ pub struct CurvePair {
     pub last: LtiCurve,
 }
 
-fn file_stem(name: &str, variant: &str) -> String {
-    format!("{name}_{variant}")
-        .chars()
+/// The file name stem made from a user's `name`: ASCII letters, digits and `-` kept,
+/// everything else `_`, so that the file lands in the output folder whatever the name.
+/// Names are at most [`super::problem::MAX_NAME_BYTES`] long, so stems stay short.
+pub fn file_stem(name: &str) -> String {
+    name.chars()
         .map(|c| {
             if c.is_ascii_alphanumeric() || c == '-' {
                 c
@@ -224,10 +226,29 @@ fn file_stem(name: &str, variant: &str) -> String {
         .collect()
 }
 
+/// Gives out file names that differ: a stem seen before gets `-2`, `-3`, ... (two names
+/// may map to the same stem).
+#[derive(Default)]
+pub struct FileNames(std::collections::HashSet<String>);
+
+impl FileNames {
+    /// `<prefix><stem of name>[-k].<extension>`, unique among those given out.
+    pub fn next(&mut self, prefix: &str, name: &str, extension: &str) -> String {
+        let stem = format!("{prefix}{}", file_stem(name));
+        let mut candidate = format!("{stem}.{extension}");
+        let mut k = 1;
+        while !self.0.insert(candidate.clone()) {
+            k += 1;
+            candidate = format!("{stem}-{k}.{extension}");
+        }
+        candidate
+    }
+}
+
 /// Writes `sigma_<constraint>_<variant>.svg` (H-infinity) and `poles_<...>.svg` (abscissa).
-fn write_curves(dir: &Path, curves: &[CurvePair]) -> Result<(), String> {
+fn write_curves(dir: &Path, curves: &[CurvePair], names: &mut FileNames) -> Result<(), String> {
     for pair in curves {
-        let stem = file_stem(&pair.name, &pair.variant);
+        let stem = format!("{}_{}", pair.name, pair.variant);
         let title = format!("{} [{}]", pair.name, pair.variant);
         match (&pair.initial, &pair.last) {
             (
@@ -264,12 +285,12 @@ fn write_curves(dir: &Path, curves: &[CurvePair]) -> Result<(), String> {
                     bound: vec![(lo, *bound), (hi, *bound)],
                     markers: active.clone(),
                 };
-                write_sigma_svg(&dir.join(format!("sigma_{stem}.svg")), &plot)?;
+                write_sigma_svg(&dir.join(names.next("sigma_", &stem, "svg")), &plot)?;
             }
             (LtiCurve::Poles { poles: p0, .. }, LtiCurve::Poles { poles, bound }) => {
                 let pts = |p: &[faer::c64]| p.iter().map(|z| (z.re, z.im)).collect::<Vec<_>>();
                 write_poles_svg(
-                    &dir.join(format!("poles_{stem}.svg")),
+                    &dir.join(names.next("poles_", &stem, "svg")),
                     &format!("{title}: closed-loop poles"),
                     &[("final".into(), pts(poles)), ("initial".into(), pts(p0))],
                     *bound,
@@ -295,19 +316,21 @@ pub fn write_all(
     let text = serde_json::to_string_pretty(result).map_err(|e| e.to_string())?;
     write_atomic(&dir.join("result.json"), text.as_bytes())?;
     write_history(&dir.join("history.csv"), history)?;
-    for (s, scenario) in problem.scenarios.iter().enumerate() {
+    let mut names = FileNames::default();
+    for s in plotted_scenarios(&outcome.best) {
+        let scenario = &problem.scenarios[s];
         let panels = scenario
             .envelopes
             .iter()
             .map(|e| envelope_panel(e, &outcome.initial.responses[s], &outcome.best.responses[s]))
             .collect::<Result<Vec<_>, _>>()?;
         if !panels.is_empty() {
-            write_svg(
-                &dir.join(format!("scenario_{}.svg", scenario.name)),
-                &panels,
-                "time (s)",
-            )?;
+            let file = names.next("scenario_", &scenario.name, "svg");
+            write_svg(&dir.join(file), &panels, "time (s)")?;
         }
+    }
+    if problem.scenarios.len() > MAX_SCENARIO_PLOTS {
+        write_scenario_summary(&dir.join("scenarios.svg"), outcome)?;
     }
     // One line per stage, iterations counted across stages.
     let log = |v: f64| v.max(1e-16).log10();
@@ -335,18 +358,109 @@ pub fn write_all(
         lines,
     };
     write_svg(&dir.join("convergence.svg"), &[conv], "iteration (all stages)")?;
-    write_curves(dir, curves)
+    write_curves(dir, curves, &mut names)
+}
+
+/// Every file name a report of `problem` may derive from the problem's own names (the
+/// scenario plots, then the frequency-domain plots of each constraint and variant).
+pub fn derived_file_names(problem: &Problem) -> Vec<String> {
+    let mut names = FileNames::default();
+    let mut files: Vec<String> = problem
+        .scenarios
+        .iter()
+        .map(|s| names.next("scenario_", &s.name, "svg"))
+        .collect();
+    for k in &problem.lti {
+        for v in &k.variants {
+            files.push(names.next("sigma_", &format!("{}_{v}", k.name), "svg"));
+        }
+    }
+    files
+}
+
+/// Whether `name` is one plain file name that stays inside the folder it is joined to.
+pub fn is_plain_file_name(name: &str) -> bool {
+    let mut parts = Path::new(name).components();
+    matches!(parts.next(), Some(std::path::Component::Normal(_)))
+        && parts.next().is_none()
+        && !name.contains('/')
+        && name.len() <= 255
+}
+
+/// Most scenarios plotted one file each; a larger problem gets these (its worst at the
+/// result) and `scenarios.svg`, the largest violation of every scenario in one plot.
+pub const MAX_SCENARIO_PLOTS: usize = 50;
+
+/// The worst violation of each scenario at `point` (envelope violations, signed).
+fn scenario_violations(point: &Point) -> Vec<f64> {
+    point
+        .violations
+        .iter()
+        .map(|envs| envs.iter().map(|v| v.worst().0).fold(f64::NEG_INFINITY, f64::max))
+        .collect()
+}
+
+/// The scenarios that get a plot of their own: all of them, or the
+/// [`MAX_SCENARIO_PLOTS`] worst at `best`, in problem order.
+fn plotted_scenarios(best: &Point) -> Vec<usize> {
+    let n = best.violations.len();
+    if n <= MAX_SCENARIO_PLOTS {
+        return (0..n).collect();
+    }
+    let worst = scenario_violations(best);
+    let mut order: Vec<usize> = (0..n).collect();
+    order.select_nth_unstable_by(MAX_SCENARIO_PLOTS - 1, |&a, &b| worst[b].total_cmp(&worst[a]));
+    let mut chosen = order[..MAX_SCENARIO_PLOTS].to_vec();
+    chosen.sort_unstable();
+    chosen
+}
+
+/// `scenarios.svg`: the largest envelope violation of each scenario, initial and final.
+fn write_scenario_summary(path: &Path, outcome: &Outcome) -> Result<(), String> {
+    let line = |p: &Point| {
+        scenario_violations(p)
+            .into_iter()
+            .enumerate()
+            .map(|(i, v)| ((i + 1) as f64, v))
+            .collect::<Vec<_>>()
+    };
+    let panel = Panel {
+        title: format!(
+            "largest envelope violation of each of the {} scenarios",
+            outcome.best.violations.len()
+        ),
+        y_label: "violation (negative: met with that margin)".into(),
+        lines: vec![
+            ("final".into(), line(&outcome.best)),
+            ("initial".into(), line(&outcome.initial)),
+        ],
+    };
+    write_svg(path, &[panel], "scenario (problem order)")
 }
 
 /// Writes a file so that a reader never sees it half written: temporary file, fsync, rename.
+///
+/// The temporary file has a name of its own (two writers never share it), and the folder
+/// is synced after the rename, so that a kill at any moment leaves the old file or the
+/// new one, whole.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), String> {
     use std::io::Write;
     let err = |e: std::io::Error| format!("{}: {e}", path.display());
-    let tmp = path.with_extension("partial");
-    let mut f = std::fs::File::create(&tmp).map_err(err)?;
-    f.write_all(bytes).map_err(err)?;
-    f.sync_all().map_err(err)?;
-    std::fs::rename(&tmp, path).map_err(err)
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".partial-")
+        .tempfile_in(dir)
+        .map_err(err)?;
+    tmp.write_all(bytes).map_err(err)?;
+    tmp.as_file().sync_all().map_err(err)?;
+    tmp.persist(path).map_err(|e| err(e.error))?;
+    if let Ok(d) = std::fs::File::open(dir) {
+        let _ = d.sync_all();
+    }
+    Ok(())
 }
 
 /// The constraint table printed by `fmusyn check`.
@@ -377,4 +491,22 @@ pub fn table(rows: &[ConstraintRow]) -> String {
         );
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn file_names_stay_in_the_folder_and_differ() {
+        let mut names = FileNames::default();
+        let evil = names.next("scenario_", "/../../../../tmp/evil", "svg");
+        assert_eq!(evil, format!("scenario_{}tmp_evil.svg", "_".repeat(13)));
+        assert!(is_plain_file_name(&evil));
+        assert_eq!(names.next("scenario_", "a b", "svg"), "scenario_a_b.svg");
+        assert_eq!(names.next("scenario_", "a/b", "svg"), "scenario_a_b-2.svg");
+        assert_eq!(names.next("scenario_", "a_b", "svg"), "scenario_a_b-3.svg");
+        assert!(is_plain_file_name(&names.next("", "..", "svg")));
+        assert!(!is_plain_file_name("../x.svg") && !is_plain_file_name("a/b") && !is_plain_file_name(".."));
+    }
 }

@@ -353,6 +353,10 @@ pub fn design_worst_case(
                 r.round
             ));
         }
+        let numbers = r.design.iter().chain(&r.worst).chain([&r.e_max]);
+        if numbers.chain(&r.e_min).chain(&r.gap).any(|v| !v.is_finite()) {
+            return Err(format!("round {} has a value that is not finite", r.round));
+        }
     }
     if let Some(r) = rounds.last() {
         if r.gap.is_some_and(|g| g < wc.tolerance) {

@@ -138,6 +138,13 @@ impl ModelDescription {
         if !stack.is_empty() {
             return Err(format!("unclosed element <{}>", stack.join("><")));
         }
+        let mut names = std::collections::HashSet::with_capacity(md.variables.len());
+        if let Some(v) = md.variables.iter().find(|v| !names.insert(v.name.as_str())) {
+            return Err(format!(
+                "two ScalarVariables are named '{}' (names must be unique)",
+                v.name
+            ));
+        }
         Ok(md)
     }
 
@@ -320,6 +327,13 @@ mod tests {
     <Derivatives><Unknown index="2"/></Derivatives>
   </ModelStructure>
 </fmiModelDescription>"#;
+
+    #[test]
+    fn duplicate_variable_names_are_refused() {
+        let twice = XML.replace("name=\"k\"", "name=\"x\"");
+        let e = ModelDescription::parse(&twice).unwrap_err();
+        assert!(e.contains("two ScalarVariables are named 'x'"), "{e}");
+    }
 
     #[test]
     fn parses_lenient_valid_xml() {

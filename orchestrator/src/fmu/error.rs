@@ -67,6 +67,14 @@ pub enum FmuError {
         /// The FMU's log lines since the previous call.
         log: Vec<String>,
     },
+    /// An fmi2 function returned NULL where the standard requires a value.
+    #[error("{fmu}: {function} returned NULL{}", last_log(log))]
+    Null {
+        fmu: String,
+        function: &'static str,
+        /// The FMU's log lines up to the call.
+        log: Vec<String>,
+    },
     /// A variable name or value the FMU does not accept.
     #[error("{fmu}: {reason}")]
     Variable { fmu: String, reason: String },

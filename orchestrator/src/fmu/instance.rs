@@ -67,6 +67,7 @@ impl Instance {
             })
         };
         let (name_c, guid_c, res_c) = (cstr(name)?, cstr(guid)?, cstr(resources)?);
+        let _call = super::foreign::Call::enter("fmi2Instantiate", &label);
         // SAFETY: all pointers are valid NUL-terminated strings or live boxes.
         let component = unsafe {
             (binding.common.instantiate)(
@@ -79,12 +80,11 @@ impl Instance {
                 0,
             )
         };
+        drop(_call);
         if component.is_null() {
-            return Err(FmuError::Call {
+            return Err(FmuError::Null {
                 fmu: label.to_string(),
                 function: "fmi2Instantiate",
-                status: Status::Error,
-                time: None,
                 log: sink.take(),
             });
         }
@@ -111,6 +111,12 @@ impl Instance {
         self.sink.echo.store(on, Ordering::Relaxed);
     }
 
+    /// Runs `f`, the foreign call `function`, marked as such for [`super::foreign`].
+    fn call<R>(&self, function: &'static str, f: impl FnOnce() -> R) -> R {
+        let _call = super::foreign::Call::enter(function, &self.label);
+        f()
+    }
+
     /// Turns a raw status into `Ok` (fmi2OK, fmi2Warning) or an error with the log.
     fn check(&self, function: &'static str, raw: RawStatus, time: bool) -> Result<Status, FmuError> {
         match Status::from_raw(raw) {
@@ -128,9 +134,9 @@ impl Instance {
     /// `fmi2SetDebugLogging` for all categories.
     pub fn set_debug_logging(&mut self, on: bool) -> Result<(), FmuError> {
         // SAFETY: `component` is live; zero categories means all.
-        let s = unsafe {
+        let s = self.call("fmi2SetDebugLogging", || unsafe {
             (self.binding.common.set_debug_logging)(self.component, on as i32, 0, std::ptr::null())
-        };
+        });
         self.check("fmi2SetDebugLogging", s, false).map(drop)
     }
 
@@ -138,7 +144,7 @@ impl Instance {
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<(), FmuError> {
         self.time = start;
         // SAFETY: `component` is live.
-        let s = unsafe {
+        let s = self.call("fmi2SetupExperiment", || unsafe {
             (self.binding.common.setup_experiment)(
                 self.component,
                 0,
@@ -147,35 +153,43 @@ impl Instance {
                 stop.is_some() as i32,
                 stop.unwrap_or(0.0),
             )
-        };
+        });
         self.check("fmi2SetupExperiment", s, false).map(drop)
     }
 
     /// `fmi2EnterInitializationMode`.
     pub fn enter_initialization_mode(&mut self) -> Result<(), FmuError> {
         // SAFETY: `component` is live.
-        let s = unsafe { (self.binding.common.enter_initialization_mode)(self.component) };
+        let s = self.call("fmi2EnterInitializationMode", || unsafe {
+            (self.binding.common.enter_initialization_mode)(self.component)
+        });
         self.check("fmi2EnterInitializationMode", s, false).map(drop)
     }
 
     /// `fmi2ExitInitializationMode`.
     pub fn exit_initialization_mode(&mut self) -> Result<(), FmuError> {
         // SAFETY: `component` is live.
-        let s = unsafe { (self.binding.common.exit_initialization_mode)(self.component) };
+        let s = self.call("fmi2ExitInitializationMode", || unsafe {
+            (self.binding.common.exit_initialization_mode)(self.component)
+        });
         self.check("fmi2ExitInitializationMode", s, false).map(drop)
     }
 
     /// `fmi2Terminate`.
     pub fn terminate(&mut self) -> Result<(), FmuError> {
         // SAFETY: `component` is live.
-        let s = unsafe { (self.binding.common.terminate)(self.component) };
+        let s = self.call("fmi2Terminate", || unsafe {
+            (self.binding.common.terminate)(self.component)
+        });
         self.check("fmi2Terminate", s, true).map(drop)
     }
 
     /// `fmi2Reset`: back to the instantiated state, for reuse without a new instance.
     pub fn reset(&mut self) -> Result<(), FmuError> {
         // SAFETY: `component` is live.
-        let s = unsafe { (self.binding.common.reset)(self.component) };
+        let s = self.call("fmi2Reset", || unsafe {
+            (self.binding.common.reset)(self.component)
+        });
         self.time = 0.0;
         self.check("fmi2Reset", s, false).map(drop)
     }
@@ -184,9 +198,9 @@ impl Instance {
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), FmuError> {
         assert_eq!(vrs.len(), values.len());
         // SAFETY: both buffers have `vrs.len()` elements.
-        let s = unsafe {
+        let s = self.call("fmi2GetReal", || unsafe {
             (self.binding.common.get_real)(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
-        };
+        });
         self.check("fmi2GetReal", s, true).map(drop)
     }
 
@@ -194,9 +208,9 @@ impl Instance {
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmuError> {
         assert_eq!(vrs.len(), values.len());
         // SAFETY: both buffers have `vrs.len()` elements.
-        let s = unsafe {
+        let s = self.call("fmi2SetReal", || unsafe {
             (self.binding.common.set_real)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
-        };
+        });
         self.check("fmi2SetReal", s, true).map(drop)
     }
 
@@ -204,9 +218,9 @@ impl Instance {
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), FmuError> {
         assert_eq!(vrs.len(), values.len());
         // SAFETY: both buffers have `vrs.len()` elements.
-        let s = unsafe {
+        let s = self.call("fmi2SetInteger", || unsafe {
             (self.binding.common.set_integer)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
-        };
+        });
         self.check("fmi2SetInteger", s, true).map(drop)
     }
 
@@ -214,9 +228,9 @@ impl Instance {
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), FmuError> {
         let values: Vec<i32> = values.iter().map(|&b| b as i32).collect();
         // SAFETY: both buffers have `vrs.len()` elements.
-        let s = unsafe {
+        let s = self.call("fmi2SetBoolean", || unsafe {
             (self.binding.common.set_boolean)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
-        };
+        });
         self.check("fmi2SetBoolean", s, true).map(drop)
     }
 
@@ -238,7 +252,9 @@ impl Instance {
     pub fn do_step(&mut self, h: f64) -> Result<(), FmuError> {
         debug_assert_eq!(self.kind, Kind::CoSimulation);
         // SAFETY: `component` is live.
-        let s = unsafe { (self.cs().do_step)(self.component, self.time, h, 1) };
+        let s = self.call("fmi2DoStep", || unsafe {
+            (self.cs().do_step)(self.component, self.time, h, 1)
+        });
         self.check("fmi2DoStep", s, true)?;
         self.time += h;
         Ok(())
@@ -252,7 +268,9 @@ impl Instance {
     /// `fmi2EnterEventMode` (Model Exchange).
     pub fn enter_event_mode(&mut self) -> Result<(), FmuError> {
         // SAFETY: `component` is live.
-        let s = unsafe { (self.me().enter_event_mode)(self.component) };
+        let s = self.call("fmi2EnterEventMode", || unsafe {
+            (self.me().enter_event_mode)(self.component)
+        });
         self.check("fmi2EnterEventMode", s, true).map(drop)
     }
 
@@ -261,7 +279,9 @@ impl Instance {
         for _ in 0..1000 {
             let mut info = EventInfo::default();
             // SAFETY: `info` is a valid out-parameter.
-            let s = unsafe { (self.me().new_discrete_states)(self.component, &mut info) };
+            let s = self.call("fmi2NewDiscreteStates", || unsafe {
+                (self.me().new_discrete_states)(self.component, &mut info)
+            });
             self.check("fmi2NewDiscreteStates", s, true)?;
             if info.new_discrete_states_needed == 0 {
                 return Ok(());
@@ -276,28 +296,36 @@ impl Instance {
     /// `fmi2EnterContinuousTimeMode` (Model Exchange).
     pub fn enter_continuous_time_mode(&mut self) -> Result<(), FmuError> {
         // SAFETY: `component` is live.
-        let s = unsafe { (self.me().enter_continuous_time_mode)(self.component) };
+        let s = self.call("fmi2EnterContinuousTimeMode", || unsafe {
+            (self.me().enter_continuous_time_mode)(self.component)
+        });
         self.check("fmi2EnterContinuousTimeMode", s, true).map(drop)
     }
 
     /// `fmi2GetContinuousStates` (Model Exchange).
     pub fn get_continuous_states(&mut self, x: &mut [f64]) -> Result<(), FmuError> {
         // SAFETY: `x` has `x.len()` elements.
-        let s = unsafe { (self.me().get_continuous_states)(self.component, x.as_mut_ptr(), x.len()) };
+        let s = self.call("fmi2GetContinuousStates", || unsafe {
+            (self.me().get_continuous_states)(self.component, x.as_mut_ptr(), x.len())
+        });
         self.check("fmi2GetContinuousStates", s, true).map(drop)
     }
 
     /// `fmi2SetContinuousStates` (Model Exchange).
     pub fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), FmuError> {
         // SAFETY: `x` has `x.len()` elements.
-        let s = unsafe { (self.me().set_continuous_states)(self.component, x.as_ptr(), x.len()) };
+        let s = self.call("fmi2SetContinuousStates", || unsafe {
+            (self.me().set_continuous_states)(self.component, x.as_ptr(), x.len())
+        });
         self.check("fmi2SetContinuousStates", s, true).map(drop)
     }
 
     /// `fmi2GetDerivatives` (Model Exchange).
     pub fn get_derivatives(&mut self, dx: &mut [f64]) -> Result<(), FmuError> {
         // SAFETY: `dx` has `dx.len()` elements.
-        let s = unsafe { (self.me().get_derivatives)(self.component, dx.as_mut_ptr(), dx.len()) };
+        let s = self.call("fmi2GetDerivatives", || unsafe {
+            (self.me().get_derivatives)(self.component, dx.as_mut_ptr(), dx.len())
+        });
         self.check("fmi2GetDerivatives", s, true).map(drop)
     }
 }
@@ -305,7 +333,9 @@ impl Instance {
 impl Drop for Instance {
     fn drop(&mut self) {
         // SAFETY: `component` is live and freed exactly once, here.
-        unsafe { (self.binding.common.free_instance)(self.component) };
+        self.call("fmi2FreeInstance", || unsafe {
+            (self.binding.common.free_instance)(self.component)
+        });
         self.live.fetch_sub(1, Ordering::SeqCst);
     }
 }

@@ -5,9 +5,11 @@ mod archive;
 mod binding;
 pub mod description;
 mod error;
+pub mod foreign;
 mod instance;
 mod log;
 
+pub use archive::remove_all as remove_unpacked;
 pub use binding::Kind;
 pub use description::{ModelDescription, ScalarVariable, VarType};
 pub use error::{FmuError, Status};
@@ -17,7 +19,6 @@ use binding::Binding;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
-use tempfile::TempDir;
 
 /// The platform directory of the binaries this build loads.
 pub const PLATFORM: &str = "linux64";
@@ -25,7 +26,7 @@ pub const PLATFORM: &str = "linux64";
 /// Where the unpacked files are.
 enum Unpacked {
     /// A private temporary directory, removed with the `Fmu`.
-    Owned(TempDir),
+    Owned(archive::Unpacked),
     /// Another `Fmu`'s directory (an isolated worker's view of its parent's FMU).
     Shared(PathBuf),
 }
@@ -50,6 +51,21 @@ pub struct Fmu {
     me: OnceLock<Arc<Binding>>,
     load_lock: Mutex<()>,
     live: Arc<AtomicUsize>,
+}
+
+/// Accepts a modelIdentifier only as a plain file name: the library it names is
+/// `binaries/<platform>/<modelIdentifier>.so` inside the archive, and nothing else.
+fn check_model_identifier(id: &str) -> Result<(), String> {
+    let plain = !id.is_empty()
+        && id != "."
+        && id != ".."
+        && !id.contains(['/', '\\', '\0'])
+        && id.chars().all(|c| !c.is_control());
+    if plain {
+        Ok(())
+    } else {
+        Err(format!("modelIdentifier {id:?} is not a plain file name"))
+    }
 }
 
 impl Fmu {
@@ -80,14 +96,14 @@ impl Fmu {
             reason,
         };
         let xml_path = dir.path().join("modelDescription.xml");
-        let xml = match std::fs::read(&xml_path) {
-            Ok(bytes) => String::from_utf8(bytes).map_err(|_| desc_err("not UTF-8 text".into()))?,
-            Err(_) => {
-                return Err(archive_err(
-                    "the archive has no modelDescription.xml at its root".into(),
-                ));
-            }
-        };
+        if !xml_path.is_file() {
+            return Err(archive_err(
+                "the archive has no modelDescription.xml at its root".into(),
+            ));
+        }
+        let bytes = crate::files::read_capped(&xml_path, archive::MAX_DESCRIPTION_BYTES)
+            .map_err(|_| desc_err(format!("larger than {} bytes", archive::MAX_DESCRIPTION_BYTES)))?;
+        let xml = String::from_utf8(bytes).map_err(|_| desc_err("not UTF-8 text".into()))?;
         let description = ModelDescription::parse(&xml).map_err(desc_err)?;
         if description.fmi_version.trim() != "2.0" {
             return Err(desc_err(format!(
@@ -99,6 +115,12 @@ impl Fmu {
             return Err(desc_err(
                 "neither CoSimulation nor ModelExchange is declared".into(),
             ));
+        }
+        for iface in [&description.co_simulation, &description.model_exchange]
+            .into_iter()
+            .flatten()
+        {
+            check_model_identifier(&iface.model_identifier).map_err(desc_err)?;
         }
         if description.guid.trim().is_empty() {
             return Err(desc_err("the guid attribute is missing or empty".into()));
@@ -169,6 +191,14 @@ impl Fmu {
                 }
             )));
         }
+        // Only a library inside the unpack directory is loaded, whatever links lie between.
+        let inside = std::fs::canonicalize(&lib)
+            .ok()
+            .zip(std::fs::canonicalize(self.dir.path()).ok())
+            .is_some_and(|(lib, dir)| lib.starts_with(dir));
+        if !inside {
+            return Err(lib_err(format!("{rel} resolves outside the unpacked archive")));
+        }
         let binding = Binding::load(&lib, kind).map_err(|e| lib_err(format!("{rel}: {e}")))?;
         // SAFETY: fmi2GetVersion takes no arguments and returns a static string.
         let version = unsafe { std::ffi::CStr::from_ptr((binding.common.get_version)()) };
@@ -206,5 +236,30 @@ impl Fmu {
             &resources,
             self.live.clone(),
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::check_model_identifier;
+
+    #[test]
+    fn model_identifiers_are_plain_file_names() {
+        assert!(check_model_identifier("lag").is_ok());
+        assert!(check_model_identifier("Model.v2").is_ok());
+        for bad in [
+            "",
+            ".",
+            "..",
+            "../../../x/marker",
+            "a/b",
+            "a\\b",
+            "/abs",
+            "a\0b",
+            "a\nb",
+        ] {
+            let e = check_model_identifier(bad).unwrap_err();
+            assert!(e.contains("not a plain file name"), "{bad:?}: {e}");
+        }
     }
 }

@@ -1,0 +1,101 @@
+//! Opening the files a user names (FMUs, problem files, controller files, input tables,
+//! designs, checkpoints): only regular files are read, since a named pipe or a device
+//! would block or never end, and text files are read up to a size cap.
+
+use std::fs::File;
+use std::io::Read;
+use std::os::unix::fs::{FileTypeExt, OpenOptionsExt};
+use std::path::Path;
+
+/// Largest text file read whole (problem files, controller files, designs, checkpoints).
+pub const MAX_TEXT_BYTES: u64 = 1 << 30;
+
+/// What a non-regular file is, for messages.
+fn kind(t: std::fs::FileType) -> &'static str {
+    if t.is_dir() {
+        "a directory"
+    } else if t.is_fifo() {
+        "a named pipe"
+    } else if t.is_socket() {
+        "a socket"
+    } else if t.is_char_device() {
+        "a character device"
+    } else if t.is_block_device() {
+        "a block device"
+    } else {
+        "not a regular file"
+    }
+}
+
+/// Opens `path` for reading if it is a regular file. The open itself never blocks: it is
+/// made with `O_NONBLOCK` (which makes opening a FIFO return at once), the type is checked
+/// on the open descriptor, and only then is the flag cleared.
+pub fn open_regular(path: &Path) -> Result<File, String> {
+    let file = std::fs::OpenOptions::new()
+        .read(true)
+        .custom_flags(libc::O_NONBLOCK)
+        .open(path)
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    let t = file
+        .metadata()
+        .map_err(|e| format!("{}: {e}", path.display()))?
+        .file_type();
+    if !t.is_file() {
+        return Err(format!("{}: {}, not a regular file", path.display(), kind(t)));
+    }
+    use std::os::fd::AsRawFd;
+    let fd = file.as_raw_fd();
+    // SAFETY: fcntl on a descriptor this function owns, with flags it read from it.
+    let cleared = unsafe {
+        let flags = libc::fcntl(fd, libc::F_GETFL);
+        flags >= 0 && libc::fcntl(fd, libc::F_SETFL, flags & !libc::O_NONBLOCK) == 0
+    };
+    if !cleared {
+        return Err(format!("{}: {}", path.display(), std::io::Error::last_os_error()));
+    }
+    Ok(file)
+}
+
+/// The bytes of the regular file `path`, refused past `limit` bytes.
+pub fn read_capped(path: &Path, limit: u64) -> Result<Vec<u8>, String> {
+    let file = open_regular(path)?;
+    let mut bytes = Vec::new();
+    file.take(limit.saturating_add(1))
+        .read_to_end(&mut bytes)
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    if bytes.len() as u64 > limit {
+        return Err(format!("{}: larger than {limit} bytes", path.display()));
+    }
+    Ok(bytes)
+}
+
+/// The UTF-8 text of the regular file `path` (at most [`MAX_TEXT_BYTES`]).
+pub fn read_text(path: &Path) -> Result<String, String> {
+    String::from_utf8(read_capped(path, MAX_TEXT_BYTES)?)
+        .map_err(|_| format!("{}: not UTF-8 text", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pipes_and_directories_are_refused_without_blocking() {
+        let dir = tempfile::tempdir().unwrap();
+        let fifo = dir.path().join("pipe");
+        let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
+        // SAFETY: a valid NUL-terminated path.
+        assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+        let e = read_text(&fifo).unwrap_err();
+        assert!(e.contains("a named pipe, not a regular file"), "{e}");
+        let e = read_text(dir.path()).unwrap_err();
+        assert!(e.contains("a directory"), "{e}");
+        let file = dir.path().join("f.txt");
+        std::fs::write(&file, "hello").unwrap();
+        assert_eq!(read_text(&file).unwrap(), "hello");
+        assert!(read_capped(&file, 4).unwrap_err().contains("larger than 4 bytes"));
+        assert_eq!(read_capped(&file, u64::MAX).unwrap(), b"hello", "no cap");
+        std::fs::write(&file, b"\xff\xfe").unwrap();
+        assert!(read_text(&file).unwrap_err().contains("not UTF-8"));
+    }
+}
