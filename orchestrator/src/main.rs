@@ -166,7 +166,8 @@ struct ExperimentArgs {
     /// Stop time, s (default: the FMU's default experiment).
     #[arg(long)]
     stop_time: Option<f64>,
-    /// Communication step, s (default: the FMU's default experiment).
+    /// Communication step, s (default: the FMU's default experiment, else the smallest
+    /// of 1, 2 or 5 times a power of ten that gives at most 1,000 steps).
     #[arg(long)]
     step: Option<f64>,
     /// Start values name=value applied before initialization.
@@ -186,7 +187,7 @@ impl ExperimentArgs {
         let step = self
             .step
             .or(de.step_size)
-            .ok_or_else(|| anyhow!("{}: no --step given and no default step size", fmu.display()))?;
+            .unwrap_or_else(|| orchestrator::simulate::default_step(stop - self.start_time));
         Ok(Setup {
             start_time: self.start_time,
             stop_time: stop,

@@ -40,6 +40,26 @@ impl Setup {
     }
 }
 
+/// The communication step used when neither the user nor the FMU's default experiment
+/// gives one: the smallest round step (1, 2 or 5 times a power of ten, in seconds) that
+/// splits `duration` into at most 1,000 steps.
+pub fn default_step(duration: f64) -> f64 {
+    if !(duration.is_finite() && duration > 0.0) {
+        // No step fits; the grid refuses the times themselves.
+        return duration;
+    }
+    let mut decade = 10f64.powi((duration / 1000.0).log10().floor() as i32);
+    loop {
+        for m in [1.0, 2.0, 5.0] {
+            let h = m * decade;
+            if duration / h <= 1000.0 * (1.0 + 1e-12) {
+                return h;
+            }
+        }
+        decade *= 10.0;
+    }
+}
+
 /// A simulation that failed part way: the samples computed so far and the reason.
 #[derive(Debug)]
 pub struct Failure {
@@ -301,6 +321,27 @@ fn run_into<P: Stepper>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_default_step_is_round_and_gives_at_most_1000_steps() {
+        for (duration, step) in [
+            (1.0, 1e-3),
+            (2.0, 2e-3),
+            (3.0, 5e-3),
+            (5.0, 5e-3),
+            (10.0, 1e-2),
+            (0.7, 1e-3),
+            (400.0, 0.5),
+        ] {
+            let h = default_step(duration);
+            assert!((h - step).abs() < 1e-15 * step.max(1.0), "{duration}: {h}");
+            assert!(duration / h <= 1000.0 + 1e-9 && duration / h > 400.0);
+        }
+        assert!(
+            default_step(f64::INFINITY).is_infinite(),
+            "returns, and the grid refuses it"
+        );
+    }
 
     #[test]
     fn grid_ends_exactly_at_stop() {

@@ -12,6 +12,8 @@
  *   EXIT_ABOVE=v  fmi2DoStep calls exit(0) when u > v
  *   PRINT_STDOUT  fmi2DoStep prints a line to stdout
  *   CRASH_IN_FREE fmi2FreeInstance writes through a null pointer
+ *   NEEDS_PYTHON  the library uses the symbol _Py_NoneStruct, which only a loaded
+ *                 libpython defines (as FMUs exported from Python do)
  *
  * fmi2Terminate appends a line to the file $LAG_TERMINATE_LOG when that is set.
  */
@@ -67,6 +69,11 @@ static fmi2Status fail(Lag *m, const char *what) {
     if (m->cb.logger) m->cb.logger(m->cb.componentEnvironment, m->name, fmi2Error, "logStatusError", "%s is not supported", what);
     return fmi2Error;
 }
+
+#ifdef NEEDS_PYTHON
+extern int _Py_NoneStruct;
+EXPORT int lag_python_none(void) { return _Py_NoneStruct; }
+#endif
 
 EXPORT const char *fmi2GetTypesPlatform(void) { return "default"; }
 EXPORT const char *fmi2GetVersion(void) { return "2.0"; }

@@ -46,6 +46,73 @@ fn zip_without_model_description() {
 }
 
 #[test]
+fn a_library_that_needs_libpython_says_what_to_preload() {
+    let (dir, fmu) = lag_fmu(&["NEEDS_PYTHON"]);
+    let f = fmu.to_str().unwrap();
+    let err = fails(
+        dir.path(),
+        &["simulate", f, "--stop-time", "0.1"],
+        "Lag.fmu",
+        "undefined symbol: _Py_NoneStruct",
+    );
+    assert!(err.contains("set FMUSYN_PRELOAD to its path"), "{err}");
+    // A stand-in for libpython that defines the symbol, preloaded: the FMU runs.
+    let fake = dir.path().join("libfakepython.so");
+    std::fs::write(dir.path().join("fake.c"), "int _Py_NoneStruct = 1;\n").unwrap();
+    let cc = std::process::Command::new("cc")
+        .args(["-shared", "-fPIC", "-o"])
+        .arg(&fake)
+        .arg(dir.path().join("fake.c"))
+        .status()
+        .unwrap();
+    assert!(cc.success());
+    let o = std::process::Command::new(fmusyn_tests::fmusyn_binary())
+        .current_dir(dir.path())
+        .env("FMUSYN_PRELOAD", &fake)
+        .args(["simulate", f, "--stop-time", "0.1"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(String::from_utf8_lossy(&o.stdout).lines().count(), 12);
+    // A preload that does not load is a one-line error that names it.
+    let o = std::process::Command::new(fmusyn_tests::fmusyn_binary())
+        .current_dir(dir.path())
+        .env("FMUSYN_PRELOAD", dir.path().join("missing.so"))
+        .args(["simulate", f])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("FMUSYN_PRELOAD: ") && err.contains("missing.so"),
+        "{err}"
+    );
+}
+
+#[test]
+fn without_a_default_step_the_step_is_a_round_thousandth() {
+    let d = tempfile::tempdir().unwrap();
+    let (_keep, built) = lag_fmu(&[]);
+    let mut so = Vec::new();
+    let mut z = zip::ZipArchive::new(std::fs::File::open(&built).unwrap()).unwrap();
+    std::io::Read::read_to_end(&mut z.by_name("binaries/linux64/lag.so").unwrap(), &mut so).unwrap();
+    let xml = lag_xml().replace(" stepSize=\"0.01\"", "");
+    let f = tmp(d.path(), "NoStep.fmu");
+    zip_with(
+        &f,
+        &[
+            ("modelDescription.xml", xml.as_bytes()),
+            ("binaries/linux64/lag.so", &so),
+        ],
+    );
+    let o = fmusyn(d.path(), &["simulate", f.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&o.stdout);
+    // stopTime 2 s: 1,000 steps of 2 ms.
+    assert_eq!(out.lines().count(), 1002, "header and 1,001 points");
+    assert_eq!(out.lines().nth(2).unwrap().split(',').next(), Some("0.002"));
+}
+
+#[test]
 fn malformed_xml() {
     let d = tempfile::tempdir().unwrap();
     let f = tmp(d.path(), "broken.fmu");
@@ -57,6 +124,13 @@ fn malformed_xml() {
         )],
     );
     info(d.path(), &f, "malformed XML");
+    // A Latin-1 "é" (one byte, 0xe9) in a description.
+    let mut bytes = lag_xml().into_bytes();
+    let at = bytes.windows(13).position(|w| w == b"time constant").unwrap();
+    bytes.insert(at, 0xe9);
+    let f = tmp(d.path(), "latin1.fmu");
+    zip_with(&f, &[("modelDescription.xml", &bytes)]);
+    info(d.path(), &f, "not UTF-8 text");
 }
 
 #[test]

@@ -138,6 +138,51 @@ impl Kind {
     }
 }
 
+/// The environment variable naming libraries to load, with their symbols global, before
+/// any FMU library: `:`-separated paths, e.g. libpython for FMUs exported from Python,
+/// which expect the interpreter to be loaded already.
+pub const PRELOAD_VAR: &str = "FMUSYN_PRELOAD";
+
+/// Loads the libraries of [`PRELOAD_VAR`] once per process; they stay loaded.
+fn preload() -> Result<(), String> {
+    use libloading::os::unix::{Library as UnixLibrary, RTLD_GLOBAL, RTLD_NOW};
+    static DONE: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();
+    DONE.get_or_init(|| {
+        let Some(list) = std::env::var_os(PRELOAD_VAR) else {
+            return Ok(());
+        };
+        for path in std::env::split_paths(&list).filter(|p| !p.as_os_str().is_empty()) {
+            // SAFETY: as for an FMU library: loading runs its initializers.
+            let lib = unsafe { UnixLibrary::open(Some(&path), RTLD_NOW | RTLD_GLOBAL) }
+                .map_err(|e| format!("{PRELOAD_VAR}: {}: {}", path.display(), load_error(&e)))?;
+            // Kept for the life of the process: the FMUs link against its symbols.
+            std::mem::forget(lib);
+        }
+        Ok(())
+    })
+    .clone()
+}
+
+/// The dynamic loader's own message for a library that does not load, with a hint where
+/// the library expects symbols of an interpreter that is not loaded.
+fn load_error(e: &libloading::Error) -> String {
+    let words = std::error::Error::source(e).map_or_else(|| e.to_string(), |s| s.to_string());
+    let mut line = format!("cannot load the library: {words}");
+    if let Some(symbol) = words.split("undefined symbol: ").nth(1) {
+        let symbol = symbol.split_whitespace().next().unwrap_or(symbol);
+        if symbol.starts_with("_Py") || symbol.starts_with("Py") {
+            line.push_str(&format!(
+                " (the library expects libpython to be loaded already: set {PRELOAD_VAR} to its path, e.g. {PRELOAD_VAR}=/usr/lib/x86_64-linux-gnu/libpython3.11.so.1.0)"
+            ));
+        } else {
+            line.push_str(&format!(
+                " (the library expects another library to be loaded already: set {PRELOAD_VAR} to the one that defines {symbol})"
+            ));
+        }
+    }
+    line
+}
+
 /// A loaded library with its resolved functions. The function pointers stay valid for
 /// as long as the struct lives, since it owns the library.
 pub struct Binding {
@@ -150,9 +195,10 @@ pub struct Binding {
 impl Binding {
     /// Loads `path` and resolves the common functions and those of `kind`.
     pub fn load(path: &Path, kind: Kind) -> Result<Self, String> {
+        preload()?;
         // SAFETY: loading runs the library's initializers; an FMU is trusted code to the
         // extent that it is run at all.
-        let lib = unsafe { Library::new(path) }.map_err(|e| format!("cannot load the library: {e}"))?;
+        let lib = unsafe { Library::new(path) }.map_err(|e| load_error(&e))?;
         let common = Common::load(&lib)?;
         let (cs, me) = match kind {
             Kind::CoSimulation => (Some(CoSimulation::load(&lib)?), None),

@@ -102,14 +102,22 @@ impl ModelDescription {
 
     /// Parses the XML text.
     pub fn parse(xml: &str) -> Result<Self, String> {
-        let mut reader = quick_xml::Reader::from_str(xml);
+        Self::parse_reader(xml.as_bytes())
+    }
+
+    /// Parses XML read from `input` as it comes, holding one element at a time (a model
+    /// description may be large).
+    pub fn parse_reader(input: impl std::io::BufRead) -> Result<Self, String> {
+        let mut reader = quick_xml::Reader::from_reader(input);
         let mut md = ModelDescription::default();
         let mut stack: Vec<String> = Vec::new();
         let mut saw_root = false;
+        let mut buf = Vec::new();
         loop {
             let pos = reader.buffer_position();
+            buf.clear();
             let event = reader
-                .read_event()
+                .read_event_into(&mut buf)
                 .map_err(|e| format!("malformed XML at byte {pos}: {e}"))?;
             let (e, empty) = match &event {
                 Event::Start(e) => (e, false),
@@ -284,6 +292,28 @@ impl ModelDescription {
     }
 }
 
+/// Whether everything `input` yields is UTF-8 text, read in chunks (a sequence split
+/// between two chunks is carried over).
+pub fn is_utf8(mut input: impl std::io::Read) -> std::io::Result<bool> {
+    let mut chunk = vec![0u8; 1 << 16];
+    let mut pending: Vec<u8> = Vec::new();
+    loop {
+        let n = input.read(&mut chunk)?;
+        if n == 0 {
+            return Ok(pending.is_empty());
+        }
+        pending.extend_from_slice(&chunk[..n]);
+        match std::str::from_utf8(&pending) {
+            Ok(_) => pending.clear(),
+            Err(e) if e.error_len().is_some() => return Ok(false),
+            Err(e) => {
+                let valid = e.valid_up_to();
+                pending.drain(..valid);
+            }
+        }
+    }
+}
+
 /// Attributes of an element by local name; namespaced declarations are dropped.
 fn attributes(e: &BytesStart) -> Result<HashMap<String, String>, String> {
     let mut out = HashMap::new();
@@ -327,6 +357,28 @@ mod tests {
     <Derivatives><Unknown index="2"/></Derivatives>
   </ModelStructure>
 </fmiModelDescription>"#;
+
+    #[test]
+    fn utf8_is_checked_across_chunk_borders() {
+        // "é" is two bytes; a reader that yields one byte at a time splits it.
+        struct OneByte<'a>(&'a [u8]);
+        impl std::io::Read for OneByte<'_> {
+            fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+                let Some((&b, rest)) = self.0.split_first() else {
+                    return Ok(0);
+                };
+                buf[0] = b;
+                self.0 = rest;
+                Ok(1)
+            }
+        }
+        assert!(is_utf8(OneByte("a é b".as_bytes())).unwrap());
+        assert!(!is_utf8(OneByte(b"a \xc3")).unwrap(), "cut short at the end");
+        assert!(!is_utf8(&b"a \xff b"[..]).unwrap());
+        let md =
+            ModelDescription::parse_reader(std::io::BufReader::with_capacity(7, XML.as_bytes())).unwrap();
+        assert_eq!(md.variables.len(), 3, "a small buffer parses the same");
+    }
 
     #[test]
     fn duplicate_variable_names_are_refused() {

@@ -101,10 +101,16 @@ impl Fmu {
                 "the archive has no modelDescription.xml at its root".into(),
             ));
         }
-        let bytes = crate::files::read_capped(&xml_path, archive::MAX_DESCRIPTION_BYTES)
-            .map_err(|_| desc_err(format!("larger than {} bytes", archive::MAX_DESCRIPTION_BYTES)))?;
-        let xml = String::from_utf8(bytes).map_err(|_| desc_err("not UTF-8 text".into()))?;
-        let description = ModelDescription::parse(&xml).map_err(desc_err)?;
+        // The unpacker capped its size; it is read twice as it comes, never whole.
+        let open = || {
+            crate::files::open_regular(&xml_path)
+                .map(|f| std::io::BufReader::with_capacity(1 << 16, f))
+                .map_err(&archive_err)
+        };
+        if !description::is_utf8(open()?).map_err(|e| desc_err(e.to_string()))? {
+            return Err(desc_err("not UTF-8 text".into()));
+        }
+        let description = ModelDescription::parse_reader(open()?).map_err(desc_err)?;
         if description.fmi_version.trim() != "2.0" {
             return Err(desc_err(format!(
                 "fmiVersion is \"{}\"; only FMI 2.0 is supported",
