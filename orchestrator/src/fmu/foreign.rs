@@ -50,14 +50,15 @@ pub(super) struct Call {
 }
 
 impl Call {
+    #[inline]
     pub(super) fn enter(function: &'static str, label: &Arc<str>) -> Call {
-        install();
         let outer = CURRENT.with(|c| c.replace(Some((function, label.as_ptr(), label.len()))));
         Call { outer }
     }
 }
 
 impl Drop for Call {
+    #[inline]
     fn drop(&mut self) {
         CURRENT.with(|c| c.set(self.outer));
     }
@@ -80,7 +81,8 @@ extern "C" fn at_exit() {
     unsafe { libc::_exit(1) }
 }
 
-fn install() {
+/// Installs the hook (once per process); called before the first foreign call.
+pub(super) fn install() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         // SAFETY: registering a function with no preconditions.

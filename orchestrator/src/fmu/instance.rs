@@ -67,6 +67,7 @@ impl Instance {
             })
         };
         let (name_c, guid_c, res_c) = (cstr(name)?, cstr(guid)?, cstr(resources)?);
+        super::foreign::install();
         let _call = super::foreign::Call::enter("fmi2Instantiate", &label);
         // SAFETY: all pointers are valid NUL-terminated strings or live boxes.
         let component = unsafe {
@@ -112,6 +113,7 @@ impl Instance {
     }
 
     /// Runs `f`, the foreign call `function`, marked as such for [`super::foreign`].
+    #[inline]
     fn call<R>(&self, function: &'static str, f: impl FnOnce() -> R) -> R {
         let _call = super::foreign::Call::enter(function, &self.label);
         f()
