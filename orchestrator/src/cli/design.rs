@@ -432,9 +432,17 @@ fn worst_case(a: &DesignArgs, problem: &Problem, fmu: &Fmu, fmu_sha256: &str) ->
     let started = Instant::now();
     let isolation = a.run.isolation.isolation()?;
     let quiet = a.run.quiet || a.json;
+    let start = saved
+        .rounds
+        .last()
+        .map_or_else(|| problem.space.get(&problem.controller), |r| r.design.clone());
+    let partial = arm_rescue(a.out, problem, &start);
     let done = thread_pool(a.run.threads)?
         .install(|| {
             design_worst_case(problem, fmu, isolation, &stop, saved.rounds.clone(), |r| {
+                let mut v = rescued(problem, &r.design, None, 0);
+                v["worst_case_rounds_finished"] = json!(r.round + 1);
+                *partial.lock().unwrap_or_else(|e| e.into_inner()) = v;
                 saved.rounds.push(r.clone());
                 if let Err(e) = serde_json::to_vec(&saved)
                     .map_err(|e| e.to_string())
@@ -480,6 +488,7 @@ fn worst_case(a: &DesignArgs, problem: &Problem, fmu: &Fmu, fmu_sha256: &str) ->
         .map(|r| (Stage::Nonlinear, r))
         .collect();
     report::write_all(a.out, &done.problem, &done.outcome, &history, &result, &[]).map_err(|e| anyhow!(e))?;
+    foreign::clear_rescue();
     if a.json {
         outln!("{}", serde_json::to_string_pretty(&result)?);
     } else if !a.run.quiet {
