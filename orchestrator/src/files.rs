@@ -27,21 +27,19 @@ fn kind(t: std::fs::FileType) -> &'static str {
     }
 }
 
-/// Opens `path` for reading if it is a regular file. The open itself never blocks: it is
-/// made with `O_NONBLOCK` (which makes opening a FIFO return at once), the type is checked
-/// on the open descriptor, and only then is the flag cleared.
+/// Opens `path` for reading if it is a regular file; the error is the reason alone (the
+/// caller names the file). The open itself never blocks: it is made with `O_NONBLOCK`
+/// (which makes opening a FIFO return at once), the type is checked on the open
+/// descriptor, and only then is the flag cleared.
 pub fn open_regular(path: &Path) -> Result<File, String> {
     let file = std::fs::OpenOptions::new()
         .read(true)
         .custom_flags(libc::O_NONBLOCK)
         .open(path)
-        .map_err(|e| format!("{}: {e}", path.display()))?;
-    let t = file
-        .metadata()
-        .map_err(|e| format!("{}: {e}", path.display()))?
-        .file_type();
+        .map_err(|e| e.to_string())?;
+    let t = file.metadata().map_err(|e| e.to_string())?.file_type();
     if !t.is_file() {
-        return Err(format!("{}: {}, not a regular file", path.display(), kind(t)));
+        return Err(format!("{}, not a regular file", kind(t)));
     }
     use std::os::fd::AsRawFd;
     let fd = file.as_raw_fd();
@@ -51,14 +49,14 @@ pub fn open_regular(path: &Path) -> Result<File, String> {
         flags >= 0 && libc::fcntl(fd, libc::F_SETFL, flags & !libc::O_NONBLOCK) == 0
     };
     if !cleared {
-        return Err(format!("{}: {}", path.display(), std::io::Error::last_os_error()));
+        return Err(std::io::Error::last_os_error().to_string());
     }
     Ok(file)
 }
 
 /// The bytes of the regular file `path`, refused past `limit` bytes.
 pub fn read_capped(path: &Path, limit: u64) -> Result<Vec<u8>, String> {
-    let file = open_regular(path)?;
+    let file = open_regular(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut bytes = Vec::new();
     file.take(limit.saturating_add(1))
         .read_to_end(&mut bytes)

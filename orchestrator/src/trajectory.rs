@@ -81,7 +81,7 @@ impl Trajectory {
         let mut reader = csv::ReaderBuilder::new()
             .trim(csv::Trim::All)
             .comment(Some(b'#'))
-            .from_reader(crate::files::open_regular(path)?);
+            .from_reader(crate::files::open_regular(path).map_err(|e| format!("{}: {e}", path.display()))?);
         let headers = reader
             .headers()
             .map_err(|e| format!("{}: {e}", path.display()))?

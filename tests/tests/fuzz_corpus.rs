@@ -5,7 +5,7 @@
 
 use fmusyn_tests::workspace;
 use orchestrator::design::Problem;
-use orchestrator::design::report::{derived_file_names, is_plain_file_name};
+use orchestrator::design::report::{ReportFiles, is_plain_file_name};
 use orchestrator::fmu::{Fmu, ModelDescription};
 use std::path::Path;
 
@@ -42,8 +42,8 @@ fn every_kept_fuzz_input_parses_or_fails_cleanly() {
             && let Ok(p) = Problem::from_text(Path::new("fuzz.toml"), text)
         {
             // The file_names target: every derived file name stays in the output folder.
-            for name in derived_file_names(&p) {
-                assert!(is_plain_file_name(&name), "{name:?}");
+            for name in ReportFiles::of(&p).all() {
+                assert!(is_plain_file_name(name), "{name:?}");
             }
         }
     };

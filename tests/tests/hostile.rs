@@ -397,8 +397,13 @@ fn workers_die_with_their_parent() {
             start.elapsed() < Duration::from_secs(3),
             "a worker outlived its parent"
         );
-        std::thread::sleep(Duration::from_millis(20));
+        std::thread::sleep(Duration::from_millis(5));
     }
+    eprintln!(
+        "{} workers ended {:.0} ms after their parent was killed",
+        workers.len(),
+        start.elapsed().as_secs_f64() * 1e3
+    );
 }
 
 #[test]

@@ -33,7 +33,7 @@ fn file_sha256(path: &Path) -> Result<String> {
     use std::io::Read;
     let mut bytes = Vec::new();
     orchestrator::files::open_regular(path)
-        .map_err(|e| anyhow!(e))?
+        .map_err(|e| anyhow!("{}: {e}", path.display()))?
         .read_to_end(&mut bytes)
         .map_err(|e| anyhow!("{}: {e}", path.display()))?;
     Ok(Sha256::digest(&bytes)

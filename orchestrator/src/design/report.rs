@@ -4,6 +4,7 @@
 
 use super::envelope::signal_values;
 use super::evaluate::Point;
+use super::lti_constraint::LtiKind;
 use super::lti_evaluate::LtiCurve;
 use super::optimizer::{Outcome, Record};
 use super::problem::{Envelope, Problem, Stage};
@@ -214,7 +215,7 @@ pub struct CurvePair {
 /// The file name stem made from a user's `name`: ASCII letters, digits and `-` kept,
 /// everything else `_`, so that the file lands in the output folder whatever the name.
 /// Names are at most [`super::problem::MAX_NAME_BYTES`] long, so stems stay short.
-pub fn file_stem(name: &str) -> String {
+fn file_stem(name: &str) -> String {
     name.chars()
         .map(|c| {
             if c.is_ascii_alphanumeric() || c == '-' {
@@ -229,11 +230,11 @@ pub fn file_stem(name: &str) -> String {
 /// Gives out file names that differ: a stem seen before gets `-2`, `-3`, ... (two names
 /// may map to the same stem).
 #[derive(Default)]
-pub struct FileNames(std::collections::HashSet<String>);
+struct FileNames(std::collections::HashSet<String>);
 
 impl FileNames {
     /// `<prefix><stem of name>[-k].<extension>`, unique among those given out.
-    pub fn next(&mut self, prefix: &str, name: &str, extension: &str) -> String {
+    fn next(&mut self, prefix: &str, name: &str, extension: &str) -> String {
         let stem = format!("{prefix}{}", file_stem(name));
         let mut candidate = format!("{stem}.{extension}");
         let mut k = 1;
@@ -245,10 +246,13 @@ impl FileNames {
     }
 }
 
-/// Writes `sigma_<constraint>_<variant>.svg` (H-infinity) and `poles_<...>.svg` (abscissa).
-fn write_curves(dir: &Path, curves: &[CurvePair], names: &mut FileNames) -> Result<(), String> {
-    for pair in curves {
-        let stem = format!("{}_{}", pair.name, pair.variant);
+/// Writes `sigma_<constraint>_<variant>.svg` (H-infinity) and `poles_<...>.svg` (abscissa)
+/// under the planned `files`, one per curve pair, in the same order.
+fn write_curves(dir: &Path, curves: &[CurvePair], files: &[Option<String>]) -> Result<(), String> {
+    for (pair, file) in curves.iter().zip(files) {
+        let Some(file) = file else {
+            continue;
+        };
         let title = format!("{} [{}]", pair.name, pair.variant);
         match (&pair.initial, &pair.last) {
             (
@@ -285,12 +289,12 @@ fn write_curves(dir: &Path, curves: &[CurvePair], names: &mut FileNames) -> Resu
                     bound: vec![(lo, *bound), (hi, *bound)],
                     markers: active.clone(),
                 };
-                write_sigma_svg(&dir.join(names.next("sigma_", &stem, "svg")), &plot)?;
+                write_sigma_svg(&dir.join(file), &plot)?;
             }
             (LtiCurve::Poles { poles: p0, .. }, LtiCurve::Poles { poles, bound }) => {
                 let pts = |p: &[faer::c64]| p.iter().map(|z| (z.re, z.im)).collect::<Vec<_>>();
                 write_poles_svg(
-                    &dir.join(names.next("poles_", &stem, "svg")),
+                    &dir.join(file),
                     &format!("{title}: closed-loop poles"),
                     &[("final".into(), pts(poles)), ("initial".into(), pts(p0))],
                     *bound,
@@ -316,7 +320,7 @@ pub fn write_all(
     let text = serde_json::to_string_pretty(result).map_err(|e| e.to_string())?;
     write_atomic(&dir.join("result.json"), text.as_bytes())?;
     write_history(&dir.join("history.csv"), history)?;
-    let mut names = FileNames::default();
+    let files = ReportFiles::of(problem);
     for s in plotted_scenarios(&outcome.best) {
         let scenario = &problem.scenarios[s];
         let panels = scenario
@@ -325,8 +329,7 @@ pub fn write_all(
             .map(|e| envelope_panel(e, &outcome.initial.responses[s], &outcome.best.responses[s]))
             .collect::<Result<Vec<_>, _>>()?;
         if !panels.is_empty() {
-            let file = names.next("scenario_", &scenario.name, "svg");
-            write_svg(&dir.join(file), &panels, "time (s)")?;
+            write_svg(&dir.join(&files.scenarios[s]), &panels, "time (s)")?;
         }
     }
     if problem.scenarios.len() > MAX_SCENARIO_PLOTS {
@@ -358,24 +361,43 @@ pub fn write_all(
         lines,
     };
     write_svg(&dir.join("convergence.svg"), &[conv], "iteration (all stages)")?;
-    write_curves(dir, curves, &mut names)
+    write_curves(dir, curves, &files.curves)
 }
 
-/// Every file name a report of `problem` may derive from the problem's own names (the
-/// scenario plots, then the frequency-domain plots of each constraint and variant).
-pub fn derived_file_names(problem: &Problem) -> Vec<String> {
-    let mut names = FileNames::default();
-    let mut files: Vec<String> = problem
-        .scenarios
-        .iter()
-        .map(|s| names.next("scenario_", &s.name, "svg"))
-        .collect();
-    for k in &problem.lti {
-        for v in &k.variants {
-            files.push(names.next("sigma_", &format!("{}_{v}", k.name), "svg"));
+/// The plot files a report of `problem` names after the problem's own names, unique in
+/// the report folder: one per scenario, and one per frequency-domain constraint and
+/// variant (in the order of the evaluator's curves) where that kind has a plot.
+pub struct ReportFiles {
+    pub scenarios: Vec<String>,
+    pub curves: Vec<Option<String>>,
+}
+
+impl ReportFiles {
+    pub fn of(problem: &Problem) -> Self {
+        let mut names = FileNames::default();
+        let scenarios = problem
+            .scenarios
+            .iter()
+            .map(|s| names.next("scenario_", &s.name, "svg"))
+            .collect();
+        let mut curves = Vec::new();
+        for k in &problem.lti {
+            let prefix = match k.kind {
+                LtiKind::Hinf(_) => Some("sigma_"),
+                LtiKind::Abscissa => Some("poles_"),
+                LtiKind::H2 | LtiKind::Variance => None,
+            };
+            for v in &k.variants {
+                curves.push(prefix.map(|p| names.next(p, &format!("{}_{v}", k.name), "svg")));
+            }
         }
+        ReportFiles { scenarios, curves }
     }
-    files
+
+    /// Every planned file name.
+    pub fn all(&self) -> impl Iterator<Item = &String> {
+        self.scenarios.iter().chain(self.curves.iter().flatten())
+    }
 }
 
 /// Whether `name` is one plain file name that stays inside the folder it is joined to.

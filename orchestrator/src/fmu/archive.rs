@@ -14,7 +14,8 @@ use tempfile::TempDir;
 /// Largest total uncompressed size accepted, against zip bombs.
 const MAX_UNPACKED_BYTES: u64 = 4 << 30;
 
-/// Largest `modelDescription.xml` accepted (it is the one entry read into memory).
+/// Largest `modelDescription.xml` accepted (the one entry fmusyn parses; it is read as it
+/// comes, but one element of it is held whole).
 pub const MAX_DESCRIPTION_BYTES: u64 = 256 << 20;
 
 /// The name prefix of unpack directories in the temporary directory.
@@ -27,6 +28,14 @@ static LIVE: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 pub struct Unpacked(TempDir);
 
 impl Unpacked {
+    /// Takes `dir` over and registers it for [`remove_all`].
+    fn new(dir: TempDir) -> Self {
+        LIVE.lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .push(dir.path().to_path_buf());
+        Unpacked(dir)
+    }
+
     pub fn path(&self) -> &Path {
         self.0.path()
     }
@@ -99,11 +108,7 @@ fn remove_stale(temp: &Path) {
 
 /// Unpacks `fmu` into a new temporary directory.
 pub fn unpack(fmu: &Path) -> Result<Unpacked, String> {
-    let file = crate::files::open_regular(fmu).map_err(|e| {
-        // The caller names the file; keep only the reason.
-        e.strip_prefix(&format!("{}: ", fmu.display()))
-            .map_or(e.clone(), str::to_owned)
-    })?;
+    let file = crate::files::open_regular(fmu)?;
     let mut zip = zip::ZipArchive::new(file).map_err(|e| format!("not a valid zip archive ({e})"))?;
     if zip.has_duplicate_names() {
         return Err("two entries of the archive have the same name".into());
@@ -114,10 +119,7 @@ pub fn unpack(fmu: &Path) -> Result<Unpacked, String> {
         .prefix(&format!("{PREFIX}{}-", std::process::id()))
         .tempdir_in(&temp)
         .map_err(|e| format!("cannot create a temporary directory: {e}"))?;
-    LIVE.lock()
-        .unwrap_or_else(|e| e.into_inner())
-        .push(dir.path().to_path_buf());
-    let dir = Unpacked(dir);
+    let dir = Unpacked::new(dir);
     let mut seen = HashSet::new();
     let mut total = 0u64;
     for i in 0..zip.len() {

@@ -119,6 +119,18 @@ impl Instance {
         f()
     }
 
+    /// Runs the foreign call `function` (marked as [`Instance::call`] does) and checks its
+    /// status; `time` puts the current time into an error.
+    fn invoke(
+        &self,
+        function: &'static str,
+        time: bool,
+        f: impl FnOnce() -> RawStatus,
+    ) -> Result<Status, FmuError> {
+        let raw = self.call(function, f);
+        self.check(function, raw, time)
+    }
+
     /// Turns a raw status into `Ok` (fmi2OK, fmi2Warning) or an error with the log.
     fn check(&self, function: &'static str, raw: RawStatus, time: bool) -> Result<Status, FmuError> {
         match Status::from_raw(raw) {
@@ -136,17 +148,17 @@ impl Instance {
     /// `fmi2SetDebugLogging` for all categories.
     pub fn set_debug_logging(&mut self, on: bool) -> Result<(), FmuError> {
         // SAFETY: `component` is live; zero categories means all.
-        let s = self.call("fmi2SetDebugLogging", || unsafe {
+        self.invoke("fmi2SetDebugLogging", false, || unsafe {
             (self.binding.common.set_debug_logging)(self.component, on as i32, 0, std::ptr::null())
-        });
-        self.check("fmi2SetDebugLogging", s, false).map(drop)
+        })
+        .map(drop)
     }
 
     /// `fmi2SetupExperiment`.
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<(), FmuError> {
         self.time = start;
         // SAFETY: `component` is live.
-        let s = self.call("fmi2SetupExperiment", || unsafe {
+        self.invoke("fmi2SetupExperiment", false, || unsafe {
             (self.binding.common.setup_experiment)(
                 self.component,
                 0,
@@ -155,85 +167,85 @@ impl Instance {
                 stop.is_some() as i32,
                 stop.unwrap_or(0.0),
             )
-        });
-        self.check("fmi2SetupExperiment", s, false).map(drop)
+        })
+        .map(drop)
     }
 
     /// `fmi2EnterInitializationMode`.
     pub fn enter_initialization_mode(&mut self) -> Result<(), FmuError> {
         // SAFETY: `component` is live.
-        let s = self.call("fmi2EnterInitializationMode", || unsafe {
+        self.invoke("fmi2EnterInitializationMode", false, || unsafe {
             (self.binding.common.enter_initialization_mode)(self.component)
-        });
-        self.check("fmi2EnterInitializationMode", s, false).map(drop)
+        })
+        .map(drop)
     }
 
     /// `fmi2ExitInitializationMode`.
     pub fn exit_initialization_mode(&mut self) -> Result<(), FmuError> {
         // SAFETY: `component` is live.
-        let s = self.call("fmi2ExitInitializationMode", || unsafe {
+        self.invoke("fmi2ExitInitializationMode", false, || unsafe {
             (self.binding.common.exit_initialization_mode)(self.component)
-        });
-        self.check("fmi2ExitInitializationMode", s, false).map(drop)
+        })
+        .map(drop)
     }
 
     /// `fmi2Terminate`.
     pub fn terminate(&mut self) -> Result<(), FmuError> {
         // SAFETY: `component` is live.
-        let s = self.call("fmi2Terminate", || unsafe {
+        self.invoke("fmi2Terminate", true, || unsafe {
             (self.binding.common.terminate)(self.component)
-        });
-        self.check("fmi2Terminate", s, true).map(drop)
+        })
+        .map(drop)
     }
 
     /// `fmi2Reset`: back to the instantiated state, for reuse without a new instance.
     pub fn reset(&mut self) -> Result<(), FmuError> {
         // SAFETY: `component` is live.
-        let s = self.call("fmi2Reset", || unsafe {
+        let reset = self.invoke("fmi2Reset", false, || unsafe {
             (self.binding.common.reset)(self.component)
         });
         self.time = 0.0;
-        self.check("fmi2Reset", s, false).map(drop)
+        reset.map(drop)
     }
 
     /// `fmi2GetReal`.
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), FmuError> {
         assert_eq!(vrs.len(), values.len());
         // SAFETY: both buffers have `vrs.len()` elements.
-        let s = self.call("fmi2GetReal", || unsafe {
+        self.invoke("fmi2GetReal", true, || unsafe {
             (self.binding.common.get_real)(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
-        });
-        self.check("fmi2GetReal", s, true).map(drop)
+        })
+        .map(drop)
     }
 
     /// `fmi2SetReal`.
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmuError> {
         assert_eq!(vrs.len(), values.len());
         // SAFETY: both buffers have `vrs.len()` elements.
-        let s = self.call("fmi2SetReal", || unsafe {
+        self.invoke("fmi2SetReal", true, || unsafe {
             (self.binding.common.set_real)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
-        });
-        self.check("fmi2SetReal", s, true).map(drop)
+        })
+        .map(drop)
     }
 
     /// `fmi2SetInteger`.
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), FmuError> {
         assert_eq!(vrs.len(), values.len());
         // SAFETY: both buffers have `vrs.len()` elements.
-        let s = self.call("fmi2SetInteger", || unsafe {
+        self.invoke("fmi2SetInteger", true, || unsafe {
             (self.binding.common.set_integer)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
-        });
-        self.check("fmi2SetInteger", s, true).map(drop)
+        })
+        .map(drop)
     }
 
     /// `fmi2SetBoolean`.
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), FmuError> {
         let values: Vec<i32> = values.iter().map(|&b| b as i32).collect();
         // SAFETY: both buffers have `vrs.len()` elements.
-        let s = self.call("fmi2SetBoolean", || unsafe {
+        self.invoke("fmi2SetBoolean", true, || unsafe {
             (self.binding.common.set_boolean)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
-        });
-        self.check("fmi2SetBoolean", s, true).map(drop)
+        })
+        .map(drop)
     }
 
     fn cs(&self) -> &super::binding::CoSimulation {
@@ -254,10 +266,9 @@ impl Instance {
     pub fn do_step(&mut self, h: f64) -> Result<(), FmuError> {
         debug_assert_eq!(self.kind, Kind::CoSimulation);
         // SAFETY: `component` is live.
-        let s = self.call("fmi2DoStep", || unsafe {
+        self.invoke("fmi2DoStep", true, || unsafe {
             (self.cs().do_step)(self.component, self.time, h, 1)
-        });
-        self.check("fmi2DoStep", s, true)?;
+        })?;
         self.time += h;
         Ok(())
     }
@@ -270,10 +281,10 @@ impl Instance {
     /// `fmi2EnterEventMode` (Model Exchange).
     pub fn enter_event_mode(&mut self) -> Result<(), FmuError> {
         // SAFETY: `component` is live.
-        let s = self.call("fmi2EnterEventMode", || unsafe {
+        self.invoke("fmi2EnterEventMode", true, || unsafe {
             (self.me().enter_event_mode)(self.component)
-        });
-        self.check("fmi2EnterEventMode", s, true).map(drop)
+        })
+        .map(drop)
     }
 
     /// Runs `fmi2NewDiscreteStates` until no new iteration is needed (Model Exchange).
@@ -281,10 +292,9 @@ impl Instance {
         for _ in 0..1000 {
             let mut info = EventInfo::default();
             // SAFETY: `info` is a valid out-parameter.
-            let s = self.call("fmi2NewDiscreteStates", || unsafe {
+            self.invoke("fmi2NewDiscreteStates", true, || unsafe {
                 (self.me().new_discrete_states)(self.component, &mut info)
-            });
-            self.check("fmi2NewDiscreteStates", s, true)?;
+            })?;
             if info.new_discrete_states_needed == 0 {
                 return Ok(());
             }
@@ -298,37 +308,37 @@ impl Instance {
     /// `fmi2EnterContinuousTimeMode` (Model Exchange).
     pub fn enter_continuous_time_mode(&mut self) -> Result<(), FmuError> {
         // SAFETY: `component` is live.
-        let s = self.call("fmi2EnterContinuousTimeMode", || unsafe {
+        self.invoke("fmi2EnterContinuousTimeMode", true, || unsafe {
             (self.me().enter_continuous_time_mode)(self.component)
-        });
-        self.check("fmi2EnterContinuousTimeMode", s, true).map(drop)
+        })
+        .map(drop)
     }
 
     /// `fmi2GetContinuousStates` (Model Exchange).
     pub fn get_continuous_states(&mut self, x: &mut [f64]) -> Result<(), FmuError> {
         // SAFETY: `x` has `x.len()` elements.
-        let s = self.call("fmi2GetContinuousStates", || unsafe {
+        self.invoke("fmi2GetContinuousStates", true, || unsafe {
             (self.me().get_continuous_states)(self.component, x.as_mut_ptr(), x.len())
-        });
-        self.check("fmi2GetContinuousStates", s, true).map(drop)
+        })
+        .map(drop)
     }
 
     /// `fmi2SetContinuousStates` (Model Exchange).
     pub fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), FmuError> {
         // SAFETY: `x` has `x.len()` elements.
-        let s = self.call("fmi2SetContinuousStates", || unsafe {
+        self.invoke("fmi2SetContinuousStates", true, || unsafe {
             (self.me().set_continuous_states)(self.component, x.as_ptr(), x.len())
-        });
-        self.check("fmi2SetContinuousStates", s, true).map(drop)
+        })
+        .map(drop)
     }
 
     /// `fmi2GetDerivatives` (Model Exchange).
     pub fn get_derivatives(&mut self, dx: &mut [f64]) -> Result<(), FmuError> {
         // SAFETY: `dx` has `dx.len()` elements.
-        let s = self.call("fmi2GetDerivatives", || unsafe {
+        self.invoke("fmi2GetDerivatives", true, || unsafe {
             (self.me().get_derivatives)(self.component, dx.as_mut_ptr(), dx.len())
-        });
-        self.check("fmi2GetDerivatives", s, true).map(drop)
+        })
+        .map(drop)
     }
 }
 
