@@ -15,6 +15,7 @@ pub mod files;
 pub mod fmu;
 pub mod linearize;
 pub mod lti;
+pub mod model_exchange;
 pub mod norms;
 pub mod plot;
 pub mod signal;

@@ -1,11 +1,12 @@
 //! Linearization of any FMU with a Model Exchange interface at its initial (or a given)
-//! operating point, by central differences of `fmi2GetDerivatives` and `fmi2GetReal`.
+//! operating point, by central differences of `fmi2GetDerivatives` and `fmi2GetReal`,
+//! over the Real states, Real inputs and Real outputs (other types are left out).
 //!
 //! The perturbation of state or input `v` is `h = eps^(1/3) * max(1, |v|)` (about
 //! `6e-6` for unit values), the step that balances the `O(h^2)` truncation error of
 //! central differences against the `O(eps / h)` rounding error.
 
-use crate::fmu::{Fmu, FmuError, Instance, Kind, ModelDescription};
+use crate::fmu::{Fmu, FmuError, Instance, Kind, ModelDescription, VarType};
 use crate::simulate::{Setup, initialize, output_names};
 use crate::variables::real_vrs;
 use nalgebra::{DMatrix, DVector};
@@ -73,11 +74,17 @@ pub fn linearize(fmu: &Fmu, setup: &Setup) -> Result<Linearization, FmuError> {
         fmu: label.clone(),
         reason,
     })?;
-    let inputs: Vec<String> = md.by_causality("input").map(|v| v.name.clone()).collect();
-    let outputs = output_names(md);
+    // Over the Real variables only: discrete inputs and outputs have no derivatives.
+    let is_real = |name: &String| md.variable(name).is_some_and(|v| v.var_type == VarType::Real);
+    let inputs: Vec<String> = md
+        .by_causality("input")
+        .map(|v| v.name.clone())
+        .filter(is_real)
+        .collect();
+    let outputs: Vec<String> = output_names(md).into_iter().filter(is_real).collect();
     let mut inst = fmu.instantiate(Kind::ModelExchange, "linearize")?;
     initialize(&mut inst, md, setup, true)?;
-    inst.settle_discrete_states()?;
+    inst.update_discrete_states()?;
     inst.enter_continuous_time_mode()?;
     let mut x0 = vec![0.0; states.len()];
     inst.get_continuous_states(&mut x0)?;

@@ -19,9 +19,10 @@ use clap::{Parser, Subcommand};
 use orchestrator::controller::Controller;
 use orchestrator::fmu::{Fmu, Kind, ModelDescription, ScalarVariable};
 use orchestrator::linearize::linearize;
+use orchestrator::model_exchange::{self, Method};
 use orchestrator::plot::{Panel, write_svg};
 use orchestrator::signal::Signal;
-use orchestrator::simulate::{Drive, Setup, initialize, run_observed};
+use orchestrator::simulate::{Drive, Interface, Setup};
 use orchestrator::trajectory::Trajectory;
 use orchestrator::variables::StartValue;
 use std::path::{Path, PathBuf};
@@ -45,9 +46,9 @@ enum Command {
         /// FMI 2.0 FMU file.
         fmu: PathBuf,
     },
-    /// Co-simulation, open loop or in closed loop with --controller.
+    /// Simulation, open loop or in closed loop with --controller.
     Simulate {
-        /// FMI 2.0 Co-Simulation FMU file.
+        /// FMI 2.0 FMU file (Co-Simulation or Model Exchange).
         fmu: PathBuf,
         #[command(flatten)]
         experiment: ExperimentArgs,
@@ -63,12 +64,18 @@ enum Command {
         /// Step reference on a regulated output, name=amplitude (overrides the controller file).
         #[arg(long = "reference", value_name = "NAME=VALUE", num_args = 1..)]
         references: Vec<StartValue>,
+        /// Also record these variables (any causality and type), after the outputs.
+        #[arg(long, value_delimiter = ',', value_name = "NAME,...")]
+        record: Vec<String>,
         /// Write an SVG plot of the outputs (closed loop: of the regulated outputs).
         #[arg(long)]
         plot: Option<PathBuf>,
         /// Print the FMU's log messages (debug logging on).
         #[arg(long)]
         log: bool,
+        /// Model Exchange: print the solver's step, evaluation and event counts to stderr.
+        #[arg(long)]
+        stats: bool,
     },
     /// Linear model A, B, C, D at the initial operating point, through Model Exchange.
     Linearize {
@@ -157,7 +164,7 @@ enum Command {
     },
 }
 
-/// Options of the commands that run the design loop.
+/// The time grid, start values and interface of one simulation.
 #[derive(clap::Args)]
 struct ExperimentArgs {
     /// Start time, s.
@@ -173,9 +180,35 @@ struct ExperimentArgs {
     /// Start values name=value applied before initialization.
     #[arg(long = "start-values", value_name = "NAME=VALUE", num_args = 1..)]
     start_values: Vec<StartValue>,
+    /// FMI interface: cs (the FMU's own solver) or me (fmusyn's ODE solver). Default:
+    /// Co-Simulation where the FMU has it, else Model Exchange.
+    #[arg(long, value_parser = parse_interface)]
+    interface: Option<Kind>,
+    /// Model Exchange: the ODE solver, bdf (stiff, the default), esdirk34 (stiff) or
+    /// tsit45 (explicit, non-stiff).
+    #[arg(long, default_value = "bdf")]
+    solver: Method,
+    /// Model Exchange: relative tolerance (default: the FMU's default experiment, else 1e-6).
+    #[arg(long)]
+    tolerance: Option<f64>,
+}
+
+/// `cs` or `me`.
+fn parse_interface(s: &str) -> std::result::Result<Kind, String> {
+    match s {
+        "cs" => Ok(Kind::CoSimulation),
+        "me" => Ok(Kind::ModelExchange),
+        _ => Err(format!("'{s}': expected cs or me")),
+    }
 }
 
 impl ExperimentArgs {
+    fn interface(&self, md: &ModelDescription, fmu: &Path) -> Result<Interface> {
+        let options = model_exchange::Options::for_model(md, self.solver, self.tolerance)
+            .map_err(|e| anyhow!("--tolerance: {e}"))?;
+        Interface::choose(md, self.interface, options).map_err(|e| anyhow!("{}: {e}", fmu.display()))
+    }
+
     fn setup(&self, md: &ModelDescription, fmu: &Path) -> Result<Setup> {
         let de = &md.default_experiment;
         let stop = self.stop_time.or(de.stop_time).ok_or_else(|| {
@@ -244,17 +277,23 @@ fn dispatch(command: Command) -> Result<()> {
             output,
             controller,
             references,
+            record,
             plot,
             log,
+            stats,
         } => simulate(
             &fmu,
             &experiment,
+            SimulateOutputs {
+                output: output.as_deref(),
+                record: &record,
+                plot: plot.as_deref(),
+                log,
+                stats,
+            },
             input.as_deref(),
-            output.as_deref(),
             controller.as_deref(),
             &references,
-            plot.as_deref(),
-            log,
         ),
         Command::Design {
             problem,
@@ -374,16 +413,37 @@ fn info(path: &Path) -> Result<()> {
                     hi.map_or("inf".into(), |x| x.to_string())
                 ),
             };
+            let items = md.enumeration_items(v);
+            let items = if items.is_empty() {
+                String::new()
+            } else {
+                let list: Vec<String> = items.iter().map(|(n, i)| format!("{n}={i}")).collect();
+                format!(" {{{}}}", list.join(", "))
+            };
             outln!(
-                "  {:<width$}  {:>12}  {:<8}{range}  {}",
+                "  {:<width$}  {:<11}  {:>12}  {:<8}{range}{items}  {}",
                 v.name,
+                type_name(v),
                 v.start.as_deref().unwrap_or(""),
                 v.unit.as_deref().unwrap_or(""),
                 v.description.as_deref().unwrap_or("")
             );
         }
     }
+    let locals = md.by_causality("local").count();
+    if locals > 0 {
+        outln!("\nLocals: {locals} (record them with simulate --record NAME,...)");
+    }
     Ok(())
+}
+
+/// A variable's type as `info` shows it: `Real`, ..., `Enumeration` with its declared type.
+fn type_name(v: &ScalarVariable) -> String {
+    use orchestrator::fmu::VarType;
+    match (v.var_type, &v.declared_type) {
+        (VarType::Enumeration, Some(t)) => format!("enum {t}"),
+        (t, _) => format!("{t:?}"),
+    }
 }
 
 fn causality_title(c: &str) -> &str {
@@ -396,17 +456,30 @@ fn causality_title(c: &str) -> &str {
     }
 }
 
-#[allow(clippy::too_many_arguments)]
+/// What `fmusyn simulate` writes and prints.
+struct SimulateOutputs<'a> {
+    output: Option<&'a Path>,
+    record: &'a [String],
+    plot: Option<&'a Path>,
+    log: bool,
+    stats: bool,
+}
+
 fn simulate(
     path: &Path,
     experiment: &ExperimentArgs,
+    outputs: SimulateOutputs,
     input: Option<&Path>,
-    output: Option<&Path>,
     controller: Option<&Path>,
     references: &[StartValue],
-    plot: Option<&Path>,
-    log: bool,
 ) -> Result<()> {
+    let SimulateOutputs {
+        output,
+        record,
+        plot,
+        log,
+        stats,
+    } = outputs;
     let fmu = Fmu::open(path)?;
     let md = fmu.description();
     let setup = experiment.setup(md, path)?;
@@ -431,22 +504,35 @@ fn simulate(
         None if !references.is_empty() => bail!("--reference needs --controller"),
         None => None,
     };
-    let mut inst = fmu.instantiate(Kind::CoSimulation, "fmusyn")?;
+    let interface = experiment.interface(md, path)?;
+    let mut inst = fmu.instantiate(interface.kind(), "fmusyn")?;
     if log {
         inst.echo_log(true);
         inst.set_debug_logging(true)?;
     }
-    initialize(&mut inst, md, &setup, true)?;
     let drive = Drive {
         inputs: input.as_ref().map(Drive::table_inputs).unwrap_or_default(),
         controller: controller.as_ref().map(|(c, r)| (c, r.clone())),
+        record: record.to_vec(),
     };
     // Rows are written as they come, so that an FMU that ends the process, or a signal,
     // leaves every row computed before it.
-    let names = orchestrator::simulate::column_names(md, &drive);
+    let mut names = orchestrator::simulate::column_names(md, &drive);
+    names.extend(orchestrator::simulate::text_column_names(md, &drive));
     let rows = cli::rows::open(output, &names)?;
-    let (traj, failure) = match run_observed(&mut inst, md, &setup, &drive, &mut |t, row| rows.row(t, row)) {
-        Ok(t) => (t, None),
+    let on_row = &mut |t, row: &[f64], texts: &[String]| rows.row(t, row, texts);
+    let (traj, failure) = match orchestrator::simulate::simulate(
+        &mut inst, md, &setup, &drive, &interface, true, on_row,
+    ) {
+        Ok((t, statistics)) => {
+            if let (true, Some(s), Interface::ModelExchange(o)) = (stats, statistics, &interface) {
+                eprintln!(
+                    "fmusyn: Model Exchange ({:?}, tolerance {:e}): {} steps, {} derivative evaluations, {} events",
+                    o.method, o.tolerance, s.steps, s.derivative_evaluations, s.events
+                );
+            }
+            (t, None)
+        }
         Err(f) => (f.partial, Some(f.error)),
     };
     rows.finish()?;
@@ -459,6 +545,14 @@ fn simulate(
         write_svg(p, &[panel(&traj, &columns, 1.0, &title, "")?], "time (s)").map_err(|e| anyhow!(e))?;
     }
     drop(inst);
+    if let (None, Some(&end)) = (&failure, traj.time.last())
+        && end < setup.stop_time
+    {
+        eprintln!(
+            "fmusyn: {}: the FMU ended the simulation at t = {end} (terminateSimulation)",
+            path.display()
+        );
+    }
     if let Some(e) = failure {
         let kept = match (output, traj.time.last()) {
             (Some(out), Some(t)) => format!(" (results up to t = {t} written to {})", out.display()),

@@ -135,6 +135,18 @@ impl Signal {
             Signal::Table { data, column } => data.interpolate(*column, t),
         }
     }
+
+    /// The value at time `t` for a discrete variable: a table's last sample at or
+    /// before `t` (its first one before it starts); other signals as [`Signal::value`].
+    pub fn held(&self, t: f64) -> f64 {
+        match self {
+            Signal::Table { data, column } => {
+                let i = data.time.partition_point(|&s| s <= t).saturating_sub(1);
+                data.row(i).get(*column).copied().unwrap_or(f64::NAN)
+            }
+            other => other.value(t),
+        }
+    }
 }
 
 #[cfg(test)]

@@ -2,10 +2,11 @@
 //! with a structured [`Controller`].
 
 use crate::controller::Controller;
-use crate::fmu::{FmuError, Instance, ModelDescription};
+use crate::fmu::{FmuError, Instance, Kind, ModelDescription, VarType};
+use crate::model_exchange::{self, Integrator};
 use crate::signal::Signal;
 use crate::trajectory::Trajectory;
-use crate::variables::{StartValue, apply_start_values, real_vr, real_vrs};
+use crate::variables::{Numeric, StartValue, apply_start_values, lookup, read_texts, real_vrs};
 use nalgebra::DVector;
 
 /// Time grid and initialization of one simulation.
@@ -60,6 +61,75 @@ pub fn default_step(duration: f64) -> f64 {
     }
 }
 
+/// How an FMU is simulated: by its own solver (Co-Simulation) or by fmusyn's (Model
+/// Exchange).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Interface {
+    CoSimulation,
+    ModelExchange(model_exchange::Options),
+}
+
+impl Interface {
+    /// The FMI interface that `self` instantiates.
+    pub fn kind(&self) -> Kind {
+        match self {
+            Interface::CoSimulation => Kind::CoSimulation,
+            Interface::ModelExchange(_) => Kind::ModelExchange,
+        }
+    }
+
+    /// `requested`, else Co-Simulation where the FMU has it, else Model Exchange, with
+    /// `options` for Model Exchange. An interface the FMU lacks is an error.
+    pub fn choose(
+        md: &ModelDescription,
+        requested: Option<Kind>,
+        options: model_exchange::Options,
+    ) -> Result<Self, String> {
+        let (cs, me) = (md.co_simulation.is_some(), md.model_exchange.is_some());
+        match requested {
+            Some(Kind::CoSimulation) if !cs => Err("the FMU has no Co-Simulation interface".into()),
+            Some(Kind::ModelExchange) if !me => Err("the FMU has no Model Exchange interface".into()),
+            Some(Kind::CoSimulation) => Ok(Interface::CoSimulation),
+            Some(Kind::ModelExchange) => Ok(Interface::ModelExchange(options)),
+            None if cs => Ok(Interface::CoSimulation),
+            None if me => Ok(Interface::ModelExchange(options)),
+            None => Err("the FMU has neither a Co-Simulation nor a Model Exchange interface".into()),
+        }
+    }
+}
+
+/// Initializes `inst` (instantiated for `interface`) and simulates it: [`initialize`],
+/// then [`run_observed`] on the instance itself (Co-Simulation) or on an
+/// [`Integrator`] over it (Model Exchange, which also gives the solver's statistics).
+pub fn simulate(
+    inst: &mut Instance,
+    md: &ModelDescription,
+    setup: &Setup,
+    drive: &Drive,
+    interface: &Interface,
+    fresh: bool,
+    on_row: &mut OnRow,
+) -> Result<(Trajectory, Option<model_exchange::Statistics>), Box<Failure>> {
+    let failed = |error| {
+        Box::new(Failure {
+            partial: Trajectory::default(),
+            error,
+        })
+    };
+    initialize(inst, md, setup, fresh).map_err(failed)?;
+    match interface {
+        Interface::CoSimulation => run_observed(inst, md, setup, drive, on_row).map(|t| (t, None)),
+        Interface::ModelExchange(options) => {
+            let mut me = Integrator::start(inst, md, setup.start_time, *options).map_err(failed)?;
+            let traj = run_observed(&mut me, md, setup, drive, on_row)?;
+            Ok((traj, Some(me.statistics())))
+        }
+    }
+}
+
+/// Called on every recorded row: its time, numeric values and texts (String columns).
+pub type OnRow<'a> = dyn FnMut(f64, &[f64], &[String]) + 'a;
+
 /// A simulation that failed part way: the samples computed so far and the reason.
 #[derive(Debug)]
 pub struct Failure {
@@ -98,10 +168,31 @@ pub fn output_names(md: &ModelDescription) -> Vec<String> {
     }
 }
 
-/// The recorded columns of [`run`]: the outputs, then (closed loop) the controls and
-/// the references `ref(z)`.
-pub fn column_names(md: &ModelDescription, drive: &Drive) -> Vec<String> {
+/// The variables recorded beside the controller's columns: the outputs, then the
+/// `drive.record` variables that are not outputs.
+fn recorded(md: &ModelDescription, drive: &Drive) -> Vec<String> {
     let mut names = output_names(md);
+    for r in &drive.record {
+        if !names.contains(r) {
+            names.push(r.clone());
+        }
+    }
+    names
+}
+
+/// Whether `name` is a String variable.
+fn is_text(md: &ModelDescription, name: &str) -> bool {
+    md.variable(name).is_some_and(|v| v.var_type == VarType::String)
+}
+
+/// The numeric columns of [`run`]: the recorded variables that are not Strings
+/// (outputs, then `drive.record`), then (closed loop) the controls and the references
+/// `ref(z)`.
+pub fn column_names(md: &ModelDescription, drive: &Drive) -> Vec<String> {
+    let mut names: Vec<String> = recorded(md, drive)
+        .into_iter()
+        .filter(|n| !is_text(md, n))
+        .collect();
     if let Some((c, _)) = &drive.controller {
         names.extend(c.controls.iter().cloned());
         names.extend(c.regulated.iter().map(|z| format!("ref({z})")));
@@ -109,13 +200,26 @@ pub fn column_names(md: &ModelDescription, drive: &Drive) -> Vec<String> {
     names
 }
 
-/// What drives the FMU inputs.
+/// The String variables recorded (outputs, then `drive.record`): the text columns that
+/// [`run_observed`] hands to its row callback after the numeric ones.
+pub fn text_column_names(md: &ModelDescription, drive: &Drive) -> Vec<String> {
+    recorded(md, drive)
+        .into_iter()
+        .filter(|n| is_text(md, n))
+        .collect()
+}
+
+/// What drives the FMU inputs, and what is recorded besides the outputs.
 #[derive(Default)]
 pub struct Drive<'a> {
-    /// Signals on FMU inputs (disturbances, open-loop commands), by input name.
+    /// Signals on FMU inputs (disturbances, open-loop commands), by input name. An
+    /// Integer, Enumeration or Boolean input holds a table's last sample (it is not
+    /// interpolated) and takes whole numbers (Booleans: nonzero is true).
     pub inputs: Vec<(String, Signal)>,
     /// Closed loop: the controller and one reference signal per regulated output.
     pub controller: Option<(&'a Controller, Vec<Signal>)>,
+    /// Variables of any causality and type recorded after the outputs.
+    pub record: Vec<String>,
 }
 
 impl Drive<'_> {
@@ -145,7 +249,40 @@ pub trait Stepper {
     fn set_communication_point(&mut self, t: f64);
     fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), FmuError>;
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmuError>;
+    /// Integers and Enumerations.
+    fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<(), FmuError> {
+        let _ = (vrs, values);
+        Err(self.only_real())
+    }
+    fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<(), FmuError> {
+        let _ = (vrs, values);
+        Err(self.only_real())
+    }
+    fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>, FmuError> {
+        let _ = vrs;
+        Err(self.only_real())
+    }
+    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), FmuError> {
+        let _ = (vrs, values);
+        Err(self.only_real())
+    }
+    fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), FmuError> {
+        let _ = (vrs, values);
+        Err(self.only_real())
+    }
+    /// The error of a stepper that has Real variables only (a linear model).
+    fn only_real(&self) -> FmuError {
+        FmuError::Variable {
+            fmu: self.label().to_owned(),
+            reason: "a linear model has Real variables only".into(),
+        }
+    }
     fn do_step(&mut self, h: f64) -> Result<(), FmuError>;
+    /// The time at which the model asked to end the simulation, if it did (the
+    /// `terminateSimulation` of a Model Exchange event).
+    fn ended_at(&self) -> Option<f64> {
+        None
+    }
     /// Ends a finished simulation (`fmi2Terminate`, where the FMU may write files or
     /// release resources).
     fn terminate(&mut self) -> Result<(), FmuError> {
@@ -166,6 +303,21 @@ impl Stepper for Instance {
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmuError> {
         Instance::set_real(self, vrs, values)
     }
+    fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<(), FmuError> {
+        Instance::get_integer(self, vrs, values)
+    }
+    fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<(), FmuError> {
+        Instance::get_boolean(self, vrs, values)
+    }
+    fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>, FmuError> {
+        Instance::get_string(self, vrs)
+    }
+    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), FmuError> {
+        Instance::set_integer(self, vrs, values)
+    }
+    fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), FmuError> {
+        Instance::set_boolean(self, vrs, values)
+    }
     fn do_step(&mut self, h: f64) -> Result<(), FmuError> {
         Instance::do_step(self, h)
     }
@@ -185,7 +337,7 @@ pub fn run<P: Stepper>(
     setup: &Setup,
     drive: &Drive,
 ) -> Result<Trajectory, Box<Failure>> {
-    run_observed(inst, md, setup, drive, &mut |_, _| {})
+    run_observed(inst, md, setup, drive, &mut |_, _, _| {})
 }
 
 /// [`run`], with `on_row` called on every row (its time and values) as soon as it is
@@ -195,7 +347,7 @@ pub fn run_observed<P: Stepper>(
     md: &ModelDescription,
     setup: &Setup,
     drive: &Drive,
-    on_row: &mut dyn FnMut(f64, &[f64]),
+    on_row: &mut OnRow,
 ) -> Result<Trajectory, Box<Failure>> {
     let grid = match setup.grid() {
         Ok(g) => g,
@@ -209,9 +361,8 @@ pub fn run_observed<P: Stepper>(
             }));
         }
     };
-    let outputs = output_names(md);
     let mut traj = Trajectory::new(column_names(md, drive));
-    match run_into(inst, md, &grid, drive, &outputs, &mut traj, on_row).and_then(|()| inst.terminate()) {
+    match run_into(inst, md, &grid, drive, &mut traj, on_row).and_then(|()| inst.terminate()) {
         Ok(()) => Ok(traj),
         Err(error) => Err(Box::new(Failure { partial: traj, error })),
     }
@@ -222,34 +373,37 @@ fn run_into<P: Stepper>(
     md: &ModelDescription,
     grid: &[f64],
     drive: &Drive,
-    outputs: &[String],
     traj: &mut Trajectory,
-    on_row: &mut dyn FnMut(f64, &[f64]),
+    on_row: &mut OnRow,
 ) -> Result<(), FmuError> {
     let fmu = inst.label().to_owned();
-    let out_vrs = real_vrs(md, &fmu, outputs)?;
-    let in_vrs: Vec<u32> = drive
-        .inputs
+    let (numbers, texts): (Vec<String>, Vec<String>) =
+        recorded(md, drive).into_iter().partition(|n| !is_text(md, n));
+    let outputs = Numeric::new(md, &fmu, &numbers, "a recorded column")?;
+    let text_vrs = texts
         .iter()
-        .map(|(name, _)| {
-            if md.variable(name).is_none_or(|v| v.causality != "input") {
-                return Err(FmuError::Variable {
-                    fmu: fmu.clone(),
-                    reason: format!("'{name}' is not an input of the FMU"),
-                });
-            }
-            real_vr(md, &fmu, name)
-        })
-        .collect::<Result<_, _>>()?;
-    let loop_vrs = match &drive.controller {
+        .map(|n| lookup(md, &fmu, n).map(|v| v.value_reference))
+        .collect::<Result<Vec<u32>, _>>()?;
+    let input_names: Vec<String> = drive.inputs.iter().map(|(n, _)| n.clone()).collect();
+    if let Some(name) = input_names
+        .iter()
+        .find(|n| md.variable(n).is_none_or(|v| v.causality != "input"))
+    {
+        return Err(FmuError::Variable {
+            fmu,
+            reason: format!("'{name}' is not an input of the FMU"),
+        });
+    }
+    let inputs = Numeric::new(md, &fmu, &input_names, "an input driven by a signal")?;
+    let loop_vars = match &drive.controller {
         Some((c, _)) => Some((
             real_vrs(md, &fmu, &c.controls)?,
-            real_vrs(md, &fmu, &c.regulated)?,
-            real_vrs(md, &fmu, &c.measured)?,
+            Numeric::new(md, &fmu, &c.regulated, "a regulated output")?,
+            Numeric::new(md, &fmu, &c.measured, "a measured output")?,
         )),
         None => None,
     };
-    let mut y_out = vec![0.0; out_vrs.len()];
+    let mut y_out = vec![0.0; outputs.len()];
     let mut row = Vec::with_capacity(traj.names.len());
     // Controller state and work vectors, allocated once.
     let mut xk = drive.controller.as_ref().map(|(c, _)| DVector::zeros(c.order()));
@@ -269,31 +423,30 @@ fn run_into<P: Stepper>(
         ),
         None => (Vec::new(), Vec::new(), Vec::new()),
     };
-    let mut in_vals = vec![0.0; in_vrs.len()];
-    for (k, &t) in grid.iter().enumerate() {
+    let mut in_vals = vec![0.0; inputs.len()];
+    // A model that asks to end early gets one last row at that time.
+    let (mut k, mut t, mut last) = (0, grid[0], grid.len() == 1);
+    loop {
         inst.set_communication_point(t);
-        if !in_vrs.is_empty() {
-            for (v, (_, signal)) in in_vals.iter_mut().zip(&drive.inputs) {
-                *v = signal.value(t);
+        if !inputs.is_empty() {
+            for (i, (v, (_, signal))) in in_vals.iter_mut().zip(&drive.inputs).enumerate() {
+                *v = if inputs.is_real(i) {
+                    signal.value(t)
+                } else {
+                    signal.held(t)
+                };
             }
-            inst.set_real(&in_vrs, &in_vals)?;
+            inputs.write(inst, &in_vals, t)?;
         }
-        inst.get_real(&out_vrs, &mut y_out)?;
-        if let Some(i) = y_out.iter().position(|v| !v.is_finite()) {
-            return Err(FmuError::NonFinite {
-                fmu,
-                variable: outputs[i].clone(),
-                value: y_out[i],
-                time: t,
-            });
-        }
+        outputs.read(inst, &mut y_out, t)?;
+        let text_row = read_texts(inst, &text_vrs)?;
         row.clear();
         row.extend_from_slice(&y_out);
-        if let (Some((c, refs)), Some((u_vrs, z_vrs, y_vrs)), Some(xk)) =
-            (&drive.controller, &loop_vrs, &mut xk)
+        if let (Some((c, refs)), Some((u_vrs, z_vars, y_vars)), Some(xk)) =
+            (&drive.controller, &loop_vars, &mut xk)
         {
-            inst.get_real(z_vrs, &mut z)?;
-            inst.get_real(y_vrs, &mut y)?;
+            z_vars.read(inst, &mut z, t)?;
+            y_vars.read(inst, &mut y, t)?;
             for (ri, signal) in r.iter_mut().zip(refs) {
                 *ri = signal.value(t);
             }
@@ -305,15 +458,28 @@ fn run_into<P: Stepper>(
             inst.set_real(u_vrs, u.as_slice())?;
             row.extend_from_slice(u.as_slice());
             row.extend_from_slice(&r);
-            if let Some(&next) = grid.get(k + 1) {
-                c.advance(xk, &v, next - t, &mut dxk);
-            }
         }
         traj.push(t, &row);
-        on_row(t, &row);
-        if let Some(&next) = grid.get(k + 1) {
-            inst.do_step(next - t)?;
+        on_row(t, &row, &text_row);
+        if last {
+            break;
         }
+        inst.do_step(grid[k + 1] - t)?;
+        let next = match inst.ended_at() {
+            Some(end) => {
+                last = true;
+                end
+            }
+            None => {
+                k += 1;
+                last = k + 1 == grid.len();
+                grid[k]
+            }
+        };
+        if let (Some((c, _)), Some(xk)) = (&drive.controller, &mut xk) {
+            c.advance(xk, &v, next - t, &mut dxk);
+        }
+        t = next;
     }
     Ok(())
 }

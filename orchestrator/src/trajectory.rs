@@ -131,26 +131,40 @@ impl Trajectory {
         let mut out = std::io::BufWriter::new(std::fs::File::create(path).map_err(err)?);
         write_csv_header(&mut out, &self.names).map_err(err)?;
         for i in 0..self.len() {
-            write_csv_row(&mut out, self.time[i], self.row(i)).map_err(err)?;
+            write_csv_row(&mut out, self.time[i], self.row(i), &[]).map_err(err)?;
         }
         out.flush().map_err(err)
     }
+}
+
+/// `s` as a quoted CSV field.
+fn quoted(s: &str) -> String {
+    format!("\"{}\"", s.replace('"', "\"\""))
 }
 
 /// The CSV header of [`Trajectory::write_csv`]: `"time"`, then the quoted names.
 pub fn write_csv_header(out: &mut impl std::io::Write, names: &[String]) -> std::io::Result<()> {
     let header: Vec<String> = std::iter::once("time")
         .chain(names.iter().map(String::as_str))
-        .map(|n| format!("\"{}\"", n.replace('"', "\"\"")))
+        .map(quoted)
         .collect();
     writeln!(out, "{}", header.join(","))
 }
 
-/// One CSV row of [`Trajectory::write_csv`]; every number reads back to the same bits.
-pub fn write_csv_row(out: &mut impl std::io::Write, time: f64, row: &[f64]) -> std::io::Result<()> {
+/// One CSV row of [`Trajectory::write_csv`]: the numbers, each of which reads back to
+/// the same bits, then `texts` quoted.
+pub fn write_csv_row(
+    out: &mut impl std::io::Write,
+    time: f64,
+    row: &[f64],
+    texts: &[String],
+) -> std::io::Result<()> {
     write!(out, "{time:?}")?;
     for v in row {
         write!(out, ",{v:?}")?;
+    }
+    for s in texts {
+        write!(out, ",{}", quoted(s))?;
     }
     writeln!(out)
 }

@@ -2,11 +2,24 @@
 
 usage: fmpy_simulate.py FMU STOP STEP OUT.csv [--input IN.csv] [--fmi-type TYPE]
     [--relative-tolerance TOL] [name=value ...]
+
+Start values are typed as written: true/false, whole numbers, real numbers, else text.
 """
 import argparse
 
 from fmpy import simulate_fmu
 from fmpy.util import read_csv
+
+
+def typed(text):
+    if text in ("true", "false"):
+        return text == "true"
+    for convert in (int, float):
+        try:
+            return convert(text)
+        except ValueError:
+            pass
+    return text
 
 
 def main():
@@ -20,7 +33,7 @@ def main():
     p.add_argument("--relative-tolerance", type=float)
     p.add_argument("start", nargs="*")
     a = p.parse_intermixed_args()
-    start = {k: float(v) for k, v in (s.split("=", 1) for s in a.start)}
+    start = {k: typed(v) for k, v in (s.split("=", 1) for s in a.start)}
     result = simulate_fmu(
         a.fmu,
         stop_time=a.stop,
@@ -35,7 +48,14 @@ def main():
     with open(a.out, "w") as f:
         f.write(",".join('"%s"' % n for n in names) + "\n")
         for row in result:
-            f.write(",".join(repr(float(v)) for v in row) + "\n")
+            f.write(",".join(cell(v) for v in row) + "\n")
+
+
+def cell(v):
+    if isinstance(v, (bytes, str)):
+        text = v.decode() if isinstance(v, bytes) else v
+        return '"%s"' % text.replace('"', '""')
+    return repr(float(v))
 
 
 if __name__ == "__main__":

@@ -114,12 +114,49 @@ pub fn python() -> PathBuf {
     p
 }
 
+/// Simulates `fmu` with FMPy (`tests/python/fmpy_simulate.py`) to `stop` on a grid of
+/// `h` and writes the result to `out`; `extra` goes to the script (options, name=value).
+pub fn fmpy_simulate(fmu: &Path, stop: f64, h: f64, out: &Path, extra: &[&str]) {
+    let script = workspace().join("tests/python/fmpy_simulate.py");
+    let o = Command::new(python())
+        .arg(script)
+        .arg(fmu)
+        .args([stop.to_string(), h.to_string()])
+        .arg(out)
+        .args(extra)
+        .output()
+        .expect("python runs");
+    assert!(
+        o.status.success(),
+        "FMPy failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+/// A CSV file as written by `fmusyn simulate` or `fmpy_simulate.py`: the column names
+/// and the rows as text cells (quotes removed), `time` first.
+pub fn read_cells(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(path).expect("the CSV file");
+    let unquote = |c: &str| c.trim().trim_matches('"').replace("\"\"", "\"");
+    let mut lines = text.lines();
+    let names = lines.next().expect("a header").split(',').map(unquote).collect();
+    let rows = lines.map(|l| l.split(',').map(unquote).collect()).collect();
+    (names, rows)
+}
+
 /// Compiles the C test FMU `tests/c/lag.c` with preprocessor `defines` and packages it
 /// with `tests/c/lag.xml`. The FMU lives in the returned directory.
 pub fn lag_fmu(defines: &[&str]) -> (TempDir, PathBuf) {
+    c_fmu("lag", "Lag.fmu", defines)
+}
+
+/// Compiles the C test FMU `tests/c/<model>.c` with preprocessor `defines` and packages
+/// it with `tests/c/<model>.xml` as `file_name` (model identifier `<model>`). The FMU
+/// lives in the returned directory.
+pub fn c_fmu(model: &str, file_name: &str, defines: &[&str]) -> (TempDir, PathBuf) {
     let dir = tempfile::tempdir().expect("temp dir");
     let c = workspace().join("tests/c");
-    let so = dir.path().join("lag.so");
+    let so = dir.path().join(format!("{model}.so"));
     let mut cc = Command::new(std::env::var_os("CC").unwrap_or_else(|| "cc".into()));
     cc.args([
         "-shared",
@@ -131,16 +168,16 @@ pub fn lag_fmu(defines: &[&str]) -> (TempDir, PathBuf) {
         "-o",
     ])
     .arg(&so)
-    .arg(c.join("lag.c"))
+    .arg(c.join(format!("{model}.c")))
     .arg("-lm");
     for d in defines {
         cc.arg(format!("-D{d}"));
     }
     let status = cc.status().expect("the C compiler runs");
-    assert!(status.success(), "compiling lag.c failed");
-    let xml = std::fs::read_to_string(c.join("lag.xml")).expect("lag.xml");
-    let fmu = dir.path().join("Lag.fmu");
-    fmu_pack::write_fmu(&fmu, &xml, &so, "lag").expect("zip the FMU");
+    assert!(status.success(), "compiling {model}.c failed");
+    let xml = std::fs::read_to_string(c.join(format!("{model}.xml"))).expect("the model's XML");
+    let fmu = dir.path().join(file_name);
+    fmu_pack::write_fmu(&fmu, &xml, &so, model).expect("zip the FMU");
     (dir, fmu)
 }
 

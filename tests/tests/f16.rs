@@ -132,7 +132,7 @@ fn linear_error(f: &Fmu, model: &Arc<LtiModel>, input: &str, amplitude: f64, out
     let s = setup(2.0);
     let drive = Drive {
         inputs: vec![(input.to_owned(), Signal::Step { amplitude, at: 0.0 })],
-        controller: None,
+        ..Drive::default()
     };
     let mut inst = f.instantiate(Kind::CoSimulation, "step").unwrap();
     initialize(&mut inst, md, &s, true).unwrap();

@@ -1,7 +1,7 @@
 //! Conformance with FMPy: every plant FMU validates, and FMPy and fmusyn simulate the
 //! same FMU, start values and inputs to the same numbers.
 
-use fmusyn_tests::{fmu, fmusyn, python, workspace};
+use fmusyn_tests::{fmpy_simulate, fmu, fmusyn, python};
 use orchestrator::trajectory::Trajectory;
 use std::process::Command;
 
@@ -40,23 +40,6 @@ fn write_input(path: &std::path::Path, stop: f64, h: f64) {
         );
     }
     t.write_csv(path).unwrap();
-}
-
-fn fmpy_simulate(fmu: &std::path::Path, stop: f64, h: f64, out: &std::path::Path, extra: &[&str]) {
-    let script = workspace().join("tests/python/fmpy_simulate.py");
-    let o = Command::new(python())
-        .arg(script)
-        .arg(fmu)
-        .args([stop.to_string(), h.to_string()])
-        .arg(out)
-        .args(extra)
-        .output()
-        .expect("python runs");
-    assert!(
-        o.status.success(),
-        "FMPy failed: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
 }
 
 #[test]

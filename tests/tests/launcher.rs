@@ -47,6 +47,7 @@ fn step_response(
         &Drive {
             inputs: vec![],
             controller: Some((&ctrl, refs)),
+            ..Drive::default()
         },
     )
     .unwrap()

@@ -20,7 +20,8 @@ pub struct Rows {
     error: Mutex<Option<std::io::Error>>,
 }
 
-/// Opens `path` (stdout if `None`) and writes the header of `names`.
+/// Opens `path` (stdout if `None`) and writes the header of `names` (the numeric
+/// columns, then the text ones).
 pub fn open(path: Option<&Path>, names: &[String]) -> Result<Rows> {
     let err = |e: std::io::Error| match path {
         Some(p) => anyhow!("{}: {e}", p.display()),
@@ -48,10 +49,10 @@ pub fn open(path: Option<&Path>, names: &[String]) -> Result<Rows> {
 }
 
 impl Rows {
-    /// Appends one row (a write error shows at [`Rows::finish`]).
-    pub fn row(&self, time: f64, values: &[f64]) {
+    /// Appends one row, numbers then texts (a write error shows at [`Rows::finish`]).
+    pub fn row(&self, time: f64, values: &[f64], texts: &[String]) {
         let mut w = self.sink.lock().unwrap_or_else(|e| e.into_inner());
-        if let Err(e) = write_csv_row(&mut *w, time, values) {
+        if let Err(e) = write_csv_row(&mut *w, time, values, texts) {
             self.error
                 .lock()
                 .unwrap_or_else(|e| e.into_inner())

@@ -120,16 +120,37 @@ impl Objective {
     }
 }
 
+/// A start value in a problem file: a number (Real, Integer, or an Enumeration's value),
+/// a boolean, or a string (a String, or an Enumeration's item name).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum ParameterValue {
+    Number(f64),
+    Boolean(bool),
+    Text(String),
+}
+
+impl std::fmt::Display for ParameterValue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            // Display of an f64 is its shortest text that reads back to the same bits.
+            ParameterValue::Number(v) => write!(f, "{v}"),
+            ParameterValue::Boolean(b) => write!(f, "{b}"),
+            ParameterValue::Text(s) => f.write_str(s),
+        }
+    }
+}
+
 /// `[plant]`: the FMU (path relative to the problem file), start values, named variants.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlantSpec {
     pub fmu: PathBuf,
     #[serde(default)]
-    pub start_values: BTreeMap<String, f64>,
+    pub start_values: BTreeMap<String, ParameterValue>,
     /// Named parameter sets (fault modes, operating points) applied over `start_values`.
     #[serde(default)]
-    pub variants: BTreeMap<String, BTreeMap<String, f64>>,
+    pub variants: BTreeMap<String, BTreeMap<String, ParameterValue>>,
     /// Variants simulated on the FMU's linearization at their initial operating point
     /// instead of the FMU itself (in every stage).
     #[serde(default)]
@@ -439,12 +460,21 @@ impl Problem {
         let mut designed: Vec<(&String, &[f64; 2])> = file.plant.design.iter().collect();
         designed.sort_by_key(|(name, _)| natural_key(name));
         for (name, [lo, hi]) in designed {
-            let start =
-                file.plant.start_values.get(name).ok_or_else(|| {
-                    format!("plant.design.{name}: give its start value in plant.start_values")
-                })?;
+            let start = match file.plant.start_values.get(name) {
+                Some(ParameterValue::Number(v)) => *v,
+                Some(other) => {
+                    return Err(format!(
+                        "plant.design.{name}: its start value {other:?} in plant.start_values is not a number"
+                    ));
+                }
+                None => {
+                    return Err(format!(
+                        "plant.design.{name}: give its start value in plant.start_values"
+                    ));
+                }
+            };
             space
-                .add_parameter(name, *start, *lo, *hi)
+                .add_parameter(name, start, *lo, *hi)
                 .map_err(|e| format!("plant.design.{name}: {e}"))?;
         }
         for v in &file.plant.linearized {
@@ -452,7 +482,7 @@ impl Problem {
                 return Err(format!("plant.linearized: no plant variant '{v}'"));
             }
         }
-        let values = |m: &BTreeMap<String, f64>| {
+        let values = |m: &BTreeMap<String, ParameterValue>| {
             m.iter()
                 .map(|(k, v)| StartValue {
                     name: k.clone(),

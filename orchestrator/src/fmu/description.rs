@@ -27,6 +27,10 @@ pub struct ModelDescription {
     pub outputs: Vec<usize>,
     /// Indices into `variables` (0-based) of `ModelStructure/Derivatives`.
     pub derivatives: Vec<usize>,
+    /// The items (name, value) of each enumeration type of `TypeDefinitions`, by type name.
+    pub enumerations: HashMap<String, Vec<(String, i32)>>,
+    /// The `SimpleType` being read (its items go here).
+    current_type: Option<String>,
 }
 
 /// A Co-Simulation or Model Exchange element: the library name and its flags.
@@ -80,6 +84,8 @@ pub struct ScalarVariable {
     pub nominal: Option<f64>,
     /// 1-based index of the state this variable is the derivative of.
     pub derivative: Option<usize>,
+    /// The `declaredType` of the type element (an enumeration's type, for example).
+    pub declared_type: Option<String>,
 }
 
 impl ScalarVariable {
@@ -93,6 +99,15 @@ impl ModelDescription {
     /// Looks a variable up by name.
     pub fn variable(&self, name: &str) -> Option<&ScalarVariable> {
         self.variables.iter().find(|v| v.name == name)
+    }
+
+    /// The items (name, value) of an Enumeration variable's type; empty if the type is
+    /// not declared.
+    pub fn enumeration_items(&self, v: &ScalarVariable) -> &[(String, i32)] {
+        v.declared_type
+            .as_ref()
+            .and_then(|t| self.enumerations.get(t))
+            .map_or(&[], Vec::as_slice)
     }
 
     /// Variables with the given causality, in file order.
@@ -241,6 +256,7 @@ impl ModelDescription {
                     max: None,
                     nominal: None,
                     derivative: None,
+                    declared_type: None,
                 });
             }
             ("Real" | "Integer" | "Boolean" | "String" | "Enumeration", Some("ScalarVariable")) => {
@@ -256,6 +272,7 @@ impl ModelDescription {
                     _ => VarType::Enumeration,
                 };
                 v.start = get("start");
+                v.declared_type = get("declaredType");
                 v.unit = get("unit");
                 v.min = real("min")?;
                 v.max = real("max")?;
@@ -268,6 +285,27 @@ impl ModelDescription {
                     ),
                     None => None,
                 };
+            }
+            ("SimpleType", Some("TypeDefinitions")) => {
+                self.current_type = get("name");
+            }
+            ("Item", Some("Enumeration")) if stack.iter().any(|s| s == "TypeDefinitions") => {
+                let type_name = self
+                    .current_type
+                    .clone()
+                    .ok_or("an enumeration Item outside a SimpleType")?;
+                let item =
+                    get("name").ok_or_else(|| format!("an Item of enumeration '{type_name}' has no name"))?;
+                let value = a
+                    .get("value")
+                    .and_then(|v| v.trim().parse::<i32>().ok())
+                    .ok_or_else(|| {
+                        format!("Item '{item}' of enumeration '{type_name}' has no integer value")
+                    })?;
+                self.enumerations
+                    .entry(type_name)
+                    .or_default()
+                    .push((item, value));
             }
             ("Unknown", Some(section @ ("Outputs" | "Derivatives")))
                 if stack.iter().any(|s| s == "ModelStructure") =>

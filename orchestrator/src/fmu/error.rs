@@ -78,6 +78,9 @@ pub enum FmuError {
     /// A variable name or value the FMU does not accept.
     #[error("{fmu}: {reason}")]
     Variable { fmu: String, reason: String },
+    /// The ODE solver of a Model Exchange simulation failed.
+    #[error("{fmu}: the ODE solver failed at t = {time}: {reason}")]
+    Solver { fmu: String, time: f64, reason: String },
     /// An FMU returned NaN or an infinite value.
     #[error("{fmu}: '{variable}' is {value} at t = {time}")]
     NonFinite {

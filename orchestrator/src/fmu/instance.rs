@@ -42,6 +42,23 @@ pub struct Instance {
 // concurrent (FMI 2.0 section 2.1.4); `&mut self` on every call guarantees that.
 unsafe impl Send for Instance {}
 
+/// Rounds of `fmi2NewDiscreteStates` after which an event iteration counts as not
+/// settling.
+pub const MAX_EVENT_ITERATIONS: usize = 1000;
+
+/// What an event iteration ([`Instance::update_discrete_states`]) reported.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EventUpdate {
+    /// The FMU asks to end the simulation.
+    pub terminate: bool,
+    /// The continuous states jumped: read them again.
+    pub states_changed: bool,
+    /// The state nominals changed: read them again.
+    pub nominals_changed: bool,
+    /// The next time event, if the FMU has one.
+    pub next_event_time: Option<f64>,
+}
+
 impl Instance {
     pub(super) fn new(
         label: Arc<str>,
@@ -238,6 +255,74 @@ impl Instance {
         .map(drop)
     }
 
+    /// `fmi2GetInteger` (also for Enumerations).
+    pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<(), FmuError> {
+        assert_eq!(vrs.len(), values.len());
+        // SAFETY: both buffers have `vrs.len()` elements.
+        self.invoke("fmi2GetInteger", true, || unsafe {
+            (self.binding.common.get_integer)(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
+        })
+        .map(drop)
+    }
+
+    /// `fmi2GetBoolean`.
+    pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<(), FmuError> {
+        assert_eq!(vrs.len(), values.len());
+        let mut raw = vec![0; vrs.len()];
+        // SAFETY: both buffers have `vrs.len()` elements.
+        self.invoke("fmi2GetBoolean", true, || unsafe {
+            (self.binding.common.get_boolean)(self.component, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr())
+        })?;
+        for (v, r) in values.iter_mut().zip(raw) {
+            *v = r != 0;
+        }
+        Ok(())
+    }
+
+    /// `fmi2GetString`: the strings copied out (the FMU owns its buffers only until the
+    /// next call). Text that is not UTF-8 is converted lossily.
+    pub fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>, FmuError> {
+        let mut raw: Vec<*const std::ffi::c_char> = vec![std::ptr::null(); vrs.len()];
+        // SAFETY: both buffers have `vrs.len()` elements.
+        self.invoke("fmi2GetString", true, || unsafe {
+            (self.binding.common.get_string)(self.component, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr())
+        })?;
+        Ok(raw
+            .into_iter()
+            .map(|p| {
+                if p.is_null() {
+                    String::new()
+                } else {
+                    // SAFETY: the FMU returned a NUL-terminated string that lives until its
+                    // next call; it is copied here.
+                    unsafe { std::ffi::CStr::from_ptr(p) }
+                        .to_string_lossy()
+                        .into_owned()
+                }
+            })
+            .collect())
+    }
+
+    /// `fmi2SetString`.
+    pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Result<(), FmuError> {
+        assert_eq!(vrs.len(), values.len());
+        let owned = values
+            .iter()
+            .map(|s| {
+                CString::new(*s).map_err(|_| FmuError::Variable {
+                    fmu: self.label.to_string(),
+                    reason: format!("the string {s:?} contains a NUL byte"),
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let ptrs: Vec<*const std::ffi::c_char> = owned.iter().map(|c| c.as_ptr()).collect();
+        // SAFETY: both buffers have `vrs.len()` elements; the strings outlive the call.
+        self.invoke("fmi2SetString", true, || unsafe {
+            (self.binding.common.set_string)(self.component, vrs.as_ptr(), vrs.len(), ptrs.as_ptr())
+        })
+        .map(drop)
+    }
+
     /// `fmi2SetBoolean`.
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), FmuError> {
         let values: Vec<i32> = values.iter().map(|&b| b as i32).collect();
@@ -287,22 +372,74 @@ impl Instance {
         .map(drop)
     }
 
-    /// Runs `fmi2NewDiscreteStates` until no new iteration is needed (Model Exchange).
-    pub fn settle_discrete_states(&mut self) -> Result<(), FmuError> {
-        for _ in 0..1000 {
+    /// Runs `fmi2NewDiscreteStates` until no new iteration is needed (Model Exchange,
+    /// in Event Mode) and sums up what the rounds reported.
+    pub fn update_discrete_states(&mut self) -> Result<EventUpdate, FmuError> {
+        let mut update = EventUpdate::default();
+        for _ in 0..MAX_EVENT_ITERATIONS {
             let mut info = EventInfo::default();
             // SAFETY: `info` is a valid out-parameter.
             self.invoke("fmi2NewDiscreteStates", true, || unsafe {
                 (self.me().new_discrete_states)(self.component, &mut info)
             })?;
-            if info.new_discrete_states_needed == 0 {
-                return Ok(());
+            update.terminate |= info.terminate_simulation != 0;
+            update.states_changed |= info.values_of_continuous_states_changed != 0;
+            update.nominals_changed |= info.nominals_of_continuous_states_changed != 0;
+            update.next_event_time = (info.next_event_time_defined != 0).then_some(info.next_event_time);
+            if info.new_discrete_states_needed == 0 || update.terminate {
+                return Ok(update);
             }
         }
         Err(FmuError::Variable {
             fmu: self.label.to_string(),
-            reason: "event iteration did not converge in 1000 rounds".into(),
+            reason: format!(
+                "the event iteration at t = {} did not settle in {MAX_EVENT_ITERATIONS} rounds of fmi2NewDiscreteStates",
+                self.time
+            ),
         })
+    }
+
+    /// `fmi2SetTime` (Model Exchange).
+    pub fn set_time(&mut self, t: f64) -> Result<(), FmuError> {
+        self.time = t;
+        // SAFETY: `component` is live.
+        self.invoke("fmi2SetTime", true, || unsafe {
+            (self.me().set_time)(self.component, t)
+        })
+        .map(drop)
+    }
+
+    /// `fmi2GetEventIndicators` (Model Exchange).
+    pub fn get_event_indicators(&mut self, z: &mut [f64]) -> Result<(), FmuError> {
+        // SAFETY: `z` has `z.len()` elements.
+        self.invoke("fmi2GetEventIndicators", true, || unsafe {
+            (self.me().get_event_indicators)(self.component, z.as_mut_ptr(), z.len())
+        })
+        .map(drop)
+    }
+
+    /// `fmi2GetNominalsOfContinuousStates` (Model Exchange).
+    pub fn get_nominals(&mut self, nominals: &mut [f64]) -> Result<(), FmuError> {
+        // SAFETY: `nominals` has `nominals.len()` elements.
+        self.invoke("fmi2GetNominalsOfContinuousStates", true, || unsafe {
+            (self.me().get_nominals_of_continuous_states)(
+                self.component,
+                nominals.as_mut_ptr(),
+                nominals.len(),
+            )
+        })
+        .map(drop)
+    }
+
+    /// `fmi2CompletedIntegratorStep` after an accepted step (Model Exchange): whether the
+    /// FMU asks for Event Mode, and whether it asks to end the simulation.
+    pub fn completed_integrator_step(&mut self) -> Result<(bool, bool), FmuError> {
+        let (mut enter_event_mode, mut terminate) = (0, 0);
+        // SAFETY: both out-parameters are valid; no FMU state was set before the step.
+        self.invoke("fmi2CompletedIntegratorStep", true, || unsafe {
+            (self.me().completed_integrator_step)(self.component, 1, &mut enter_event_mode, &mut terminate)
+        })?;
+        Ok((enter_event_mode != 0, terminate != 0))
     }
 
     /// `fmi2EnterContinuousTimeMode` (Model Exchange).

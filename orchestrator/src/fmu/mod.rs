@@ -13,7 +13,7 @@ pub use archive::remove_all as remove_unpacked;
 pub use binding::Kind;
 pub use description::{ModelDescription, ScalarVariable, VarType};
 pub use error::{FmuError, Status};
-pub use instance::Instance;
+pub use instance::{EventUpdate, Instance, MAX_EVENT_ITERATIONS};
 
 use binding::Binding;
 use std::path::{Path, PathBuf};

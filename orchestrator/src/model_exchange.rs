@@ -1,0 +1,522 @@
+//! Model Exchange simulation: the FMU's derivatives integrated by diffsol with error
+//! control, FMI 2.0 events included.
+//!
+//! [`Integrator`] is a [`Stepper`], so the communication-grid loop of
+//! [`crate::simulate::run`] drives it as it drives a Co-Simulation FMU: inputs set at a
+//! communication point are held over the step to the next one.
+//!
+//! - **Solvers.** [`Method::Bdf`] (variable order BDF, for stiff models; the default, as
+//!   CVode's BDF is FMPy's), [`Method::Esdirk34`] (an L-stable singly diagonally implicit
+//!   Runge-Kutta method) and [`Method::Tsit45`] (explicit, for non-stiff models). The
+//!   implicit methods take their Jacobian from forward differences of the derivatives.
+//! - **Tolerances.** Relative `tolerance`, absolute `tolerance * nominal` per state.
+//! - **State events** are located by diffsol's root finder on the event indicators (the
+//!   Illinois-modified secant method of CVode's rootfinding). It brackets a sign change
+//!   to `100 * eps * (|t| + |h|)` in time, about `2e-14 * (|t| + |h|)`; the event is
+//!   handled at the bracket's upper end, where the indicator has changed sign.
+//! - **Time events** (`nextEventTime`) end an integration segment exactly at their time.
+//! - **Step events**: after every accepted step the FMU is set to the step's end and
+//!   `fmi2CompletedIntegratorStep` asked (unless the FMU says it needs no such call).
+//! - **Event iteration**: `fmi2NewDiscreteStates` until no new round is needed; changed
+//!   states and nominals are read back and the solver restarts from them.
+//! - **`terminateSimulation`** ends the run at the event's time ([`Stepper::ended_at`]).
+//!
+//! A change of an input value ends the solver's history: the next step restarts from the
+//! current state, as after an event, since the derivatives jump. Integration is serial
+//! and deterministic: the same inputs give bit-identical results.
+
+use crate::fmu::{FmuError, Instance, ModelDescription};
+use crate::simulate::Stepper;
+use diffsol::{
+    BdfState, NalgebraLU, NalgebraMat, OdeBuilder, OdeEquations, OdeSolverMethod, OdeSolverStopReason,
+    RkState,
+};
+use std::cell::RefCell;
+
+/// The ODE method.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// Variable-order BDF (orders 1 to 5): stiff models.
+    #[default]
+    Bdf,
+    /// ESDIRK 3(4): stiff models, one step method.
+    Esdirk34,
+    /// Tsitouras 5(4) explicit Runge-Kutta: non-stiff models.
+    Tsit45,
+}
+
+impl std::str::FromStr for Method {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "bdf" => Ok(Method::Bdf),
+            "esdirk34" => Ok(Method::Esdirk34),
+            "tsit45" => Ok(Method::Tsit45),
+            _ => Err(format!("unknown solver '{s}' (bdf, esdirk34 or tsit45)")),
+        }
+    }
+}
+
+/// The relative tolerance when neither the user nor the FMU's default experiment gives one.
+pub const DEFAULT_TOLERANCE: f64 = 1e-6;
+
+/// How a Model Exchange FMU is integrated.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Options {
+    pub method: Method,
+    /// Relative tolerance; the absolute one is this times each state's nominal.
+    pub tolerance: f64,
+}
+
+impl Options {
+    /// `method` at the given tolerance, else the default experiment's, else
+    /// [`DEFAULT_TOLERANCE`].
+    pub fn for_model(md: &ModelDescription, method: Method, tolerance: Option<f64>) -> Result<Self, String> {
+        let tolerance = tolerance
+            .or(md.default_experiment.tolerance)
+            .unwrap_or(DEFAULT_TOLERANCE);
+        if !(tolerance > 0.0 && tolerance < 1.0) {
+            return Err(format!("the tolerance must lie in (0, 1), not {tolerance}"));
+        }
+        Ok(Options { method, tolerance })
+    }
+}
+
+/// Where one integration segment ended.
+enum SegmentEnd {
+    /// At the requested stop time.
+    Reached,
+    /// At an event: an event indicator changed sign, or `fmi2CompletedIntegratorStep`
+    /// asked for Event Mode.
+    Event,
+    /// `fmi2CompletedIntegratorStep` asked to end the simulation.
+    Terminate,
+}
+
+/// The solver history kept between communication steps.
+enum Saved {
+    Bdf(BdfState<V>),
+    Rk(RkState<V>),
+}
+
+type M = NalgebraMat<f64>;
+type V = diffsol::NalgebraVec<f64>;
+type LinearSolver = NalgebraLU<f64>;
+
+/// Counts of what the integration did, for benchmarks and messages.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Statistics {
+    /// Accepted solver steps.
+    pub steps: usize,
+    /// Evaluations of the derivatives (Jacobian columns included).
+    pub derivative_evaluations: usize,
+    /// Events handled (state, time and step events).
+    pub events: usize,
+}
+
+/// A Model Exchange FMU in Continuous-Time Mode, stepped by an ODE solver.
+pub struct Integrator<'i> {
+    inst: &'i mut Instance,
+    options: Options,
+    /// Continuous states at `time`.
+    x: Vec<f64>,
+    nominals: Vec<f64>,
+    indicators: usize,
+    time: f64,
+    next_time_event: Option<f64>,
+    ended_at: Option<f64>,
+    saved: Option<Saved>,
+    step_calls: bool,
+    statistics: Statistics,
+    /// Times of the events handled, in order.
+    events: Vec<f64>,
+}
+
+/// The FMU as the solver's closures see it: calls that cannot return an error keep the
+/// first one here and give NaN, which fails the step.
+struct Shared<'a> {
+    inst: RefCell<&'a mut Instance>,
+    error: RefCell<Option<FmuError>>,
+    evaluations: std::cell::Cell<usize>,
+    /// The FMU has no event indicators: the solver gets one that never changes sign.
+    no_indicators: bool,
+}
+
+impl Shared<'_> {
+    fn guarded(&self, out: &mut [f64], f: impl FnOnce(&mut Instance, &mut [f64]) -> Result<(), FmuError>) {
+        if self.error.borrow().is_some() {
+            out.fill(f64::NAN);
+            return;
+        }
+        let mut inst = self.inst.borrow_mut();
+        if let Err(e) = f(&mut inst, out) {
+            out.fill(f64::NAN);
+            *self.error.borrow_mut() = Some(e);
+        }
+    }
+
+    fn derivatives(&self, x: &[f64], t: f64, dx: &mut [f64]) {
+        self.evaluations.set(self.evaluations.get() + 1);
+        self.guarded(dx, |inst, dx| {
+            inst.set_time(t)?;
+            inst.set_continuous_states(x)?;
+            inst.get_derivatives(dx)
+        });
+    }
+
+    /// `J v` by a forward difference along `v`.
+    fn jacobian_times(&self, x: &[f64], t: f64, v: &[f64], jv: &mut [f64]) {
+        let norm = |a: &[f64]| a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let vn = norm(v);
+        if vn == 0.0 {
+            jv.fill(0.0);
+            return;
+        }
+        let sigma = f64::EPSILON.sqrt() * (1.0 + norm(x)) / vn;
+        let shifted: Vec<f64> = x.iter().zip(v).map(|(x, v)| x + sigma * v).collect();
+        let mut f0 = vec![0.0; x.len()];
+        self.derivatives(x, t, &mut f0);
+        self.derivatives(&shifted, t, jv);
+        for (j, f) in jv.iter_mut().zip(&f0) {
+            *j = (*j - f) / sigma;
+        }
+    }
+
+    fn indicators(&self, x: &[f64], t: f64, z: &mut [f64]) {
+        if self.no_indicators {
+            z.fill(1.0);
+            return;
+        }
+        self.guarded(z, |inst, z| {
+            inst.set_time(t)?;
+            inst.set_continuous_states(x)?;
+            inst.get_event_indicators(z)
+        });
+    }
+}
+
+impl<'i> Integrator<'i> {
+    /// Takes an initialized instance (after `fmi2ExitInitializationMode`, so in Event
+    /// Mode), runs the initial event iteration and enters Continuous-Time Mode.
+    pub fn start(
+        inst: &'i mut Instance,
+        md: &ModelDescription,
+        start_time: f64,
+        options: Options,
+    ) -> Result<Self, FmuError> {
+        let nx = md.derivatives.len();
+        let step_calls = !md
+            .model_exchange
+            .as_ref()
+            .is_some_and(|me| me.flag("completedIntegratorStepNotNeeded"));
+        let mut me = Integrator {
+            inst,
+            options,
+            x: vec![0.0; nx],
+            nominals: vec![1.0; nx],
+            indicators: md.number_of_event_indicators,
+            time: start_time,
+            next_time_event: None,
+            ended_at: None,
+            saved: None,
+            step_calls,
+            statistics: Statistics::default(),
+            events: Vec::new(),
+        };
+        me.settle(false)?;
+        Ok(me)
+    }
+
+    /// What the integration did so far.
+    pub fn statistics(&self) -> Statistics {
+        self.statistics
+    }
+
+    /// The times of the events handled so far.
+    pub fn events(&self) -> &[f64] {
+        &self.events
+    }
+
+    /// In Event Mode: the event iteration, then back to Continuous-Time Mode with the
+    /// states, nominals and next time event read again. `counted`: a real event (not the
+    /// one that ends initialization).
+    fn settle(&mut self, counted: bool) -> Result<(), FmuError> {
+        let update = self.inst.update_discrete_states()?;
+        if counted {
+            self.statistics.events += 1;
+            self.events.push(self.time);
+        }
+        if update.terminate {
+            self.ended_at = Some(self.time);
+            return Ok(());
+        }
+        self.inst.enter_continuous_time_mode()?;
+        // Read unconditionally at the start; after events only when they changed.
+        if !counted || update.states_changed {
+            self.inst.get_continuous_states(&mut self.x)?;
+        }
+        if !counted || update.nominals_changed {
+            self.inst.get_nominals(&mut self.nominals)?;
+            for n in &mut self.nominals {
+                // The standard asks for positive nominals; a zero or NaN one would stop
+                // error control.
+                if !(n.is_finite() && *n > 0.0) {
+                    *n = 1.0;
+                }
+            }
+        }
+        self.next_time_event = update.next_event_time;
+        self.saved = None;
+        Ok(())
+    }
+
+    /// Handles an event at the current time and state.
+    fn event(&mut self) -> Result<(), FmuError> {
+        self.inst.set_time(self.time)?;
+        self.inst.set_continuous_states(&self.x)?;
+        self.inst.enter_event_mode()?;
+        self.settle(true)
+    }
+
+    /// Integrates from the current time to `stop` (or the first event before it).
+    fn segment(&mut self, stop: f64) -> Result<SegmentEnd, FmuError> {
+        let rtol = self.options.tolerance;
+        let atol: Vec<f64> = self.nominals.iter().map(|n| rtol * n).collect();
+        let nx = self.x.len();
+        let x0 = self.x.clone();
+        let shared = Shared {
+            inst: RefCell::new(&mut *self.inst),
+            error: RefCell::new(None),
+            evaluations: std::cell::Cell::new(0),
+            no_indicators: self.indicators == 0,
+        };
+        let solver_error = |e: diffsol::error::DiffsolError, shared: &Shared, t: f64| {
+            shared
+                .error
+                .borrow_mut()
+                .take()
+                .unwrap_or_else(|| FmuError::Solver {
+                    fmu: shared.inst.borrow().label().to_owned(),
+                    time: t,
+                    reason: e.to_string(),
+                })
+        };
+        let problem = OdeBuilder::<M>::new()
+            .t0(self.time)
+            .rtol(rtol)
+            .atol(atol)
+            .rhs_implicit(
+                |x, _p, t, dx| shared.derivatives(x, t, dx),
+                |x, _p, t, v, jv| shared.jacobian_times(x, t, v, jv),
+            )
+            .init(move |_p, _t, y| y.copy_from_slice(&x0), nx)
+            .root(|x, _p, t, z| shared.indicators(x, t, z), self.indicators.max(1))
+            .build()
+            .map_err(|e| solver_error(e, &shared, self.time))?;
+        let saved = self.saved.take();
+        let (end, t, x, saved, steps) = match self.options.method {
+            Method::Bdf => {
+                let solver = match saved {
+                    Some(Saved::Bdf(state)) => problem.bdf_solver::<LinearSolver>(state),
+                    _ => problem.bdf::<LinearSolver>(),
+                };
+                let mut solver = solver.map_err(|e| solver_error(e, &shared, self.time))?;
+                let end = drive(&mut solver, &shared, stop, self.step_calls);
+                finish(solver, end, Saved::Bdf)
+            }
+            Method::Esdirk34 => {
+                let solver = match saved {
+                    Some(Saved::Rk(state)) => problem.esdirk34_solver::<LinearSolver>(state),
+                    _ => problem.esdirk34::<LinearSolver>(),
+                };
+                let mut solver = solver.map_err(|e| solver_error(e, &shared, self.time))?;
+                let end = drive(&mut solver, &shared, stop, self.step_calls);
+                finish(solver, end, Saved::Rk)
+            }
+            Method::Tsit45 => {
+                let solver = match saved {
+                    Some(Saved::Rk(state)) => problem.tsit45_solver(state),
+                    _ => problem.tsit45(),
+                };
+                let mut solver = solver.map_err(|e| solver_error(e, &shared, self.time))?;
+                let end = drive(&mut solver, &shared, stop, self.step_calls);
+                finish(solver, end, Saved::Rk)
+            }
+        };
+        self.statistics.steps += steps;
+        self.statistics.derivative_evaluations += shared.evaluations.get();
+        let end = end.map_err(|e| solver_error(e, &shared, t))?;
+        if let Some(e) = shared.error.borrow_mut().take() {
+            return Err(e);
+        }
+        drop(problem);
+        self.time = t;
+        self.x = x;
+        self.saved = saved;
+        if let Some(i) = self.x.iter().position(|v| !v.is_finite()) {
+            return Err(FmuError::Solver {
+                fmu: self.inst.label().to_owned(),
+                time: t,
+                reason: format!("continuous state {} is {}", i + 1, self.x[i]),
+            });
+        }
+        // The FMU at the segment's end, where the caller reads it.
+        self.inst.set_time(t)?;
+        self.inst.set_continuous_states(&self.x)?;
+        Ok(end)
+    }
+
+    /// Advances to `t_end`, handling every event on the way.
+    fn advance(&mut self, t_end: f64) -> Result<(), FmuError> {
+        while self.time < t_end && self.ended_at.is_none() {
+            let time_event = self.next_time_event.filter(|&te| te <= t_end);
+            let stop = time_event.unwrap_or(t_end);
+            if stop <= self.time {
+                // A time event due now (or one the FMU put in the past).
+                self.event()?;
+                continue;
+            }
+            match self.segment(stop)? {
+                SegmentEnd::Reached if time_event.is_some() => self.event()?,
+                SegmentEnd::Reached => {}
+                SegmentEnd::Event => self.event()?,
+                SegmentEnd::Terminate => self.ended_at = Some(self.time),
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Runs `solver` to `stop` or the first event.
+fn drive<'p, Eqn, S>(
+    solver: &mut S,
+    shared: &Shared,
+    stop: f64,
+    step_calls: bool,
+) -> Result<(SegmentEnd, usize), diffsol::error::DiffsolError>
+where
+    Eqn: OdeEquations<T = f64, V = V> + 'p,
+    S: OdeSolverMethod<'p, Eqn>,
+{
+    solver.set_stop_time(stop)?;
+    let mut steps = 0;
+    loop {
+        let reason = solver.step()?;
+        steps += 1;
+        if shared.error.borrow().is_some() {
+            return Ok((SegmentEnd::Reached, steps));
+        }
+        match reason {
+            OdeSolverStopReason::TstopReached => return Ok((SegmentEnd::Reached, steps)),
+            OdeSolverStopReason::RootFound(t, _) => {
+                solver.state_mut_back(t)?;
+                return Ok((SegmentEnd::Event, steps));
+            }
+            OdeSolverStopReason::InternalTimestep if step_calls => {
+                let state = solver.state();
+                let t = state.t;
+                let mut inst = shared.inst.borrow_mut();
+                let asked = inst
+                    .set_time(t)
+                    .and_then(|()| inst.set_continuous_states(state.y.batch_as_slice(0)))
+                    .and_then(|()| inst.completed_integrator_step());
+                match asked {
+                    Ok((_, true)) => return Ok((SegmentEnd::Terminate, steps)),
+                    Ok((true, false)) => return Ok((SegmentEnd::Event, steps)),
+                    Ok((false, false)) => {}
+                    Err(e) => {
+                        *shared.error.borrow_mut() = Some(e);
+                        return Ok((SegmentEnd::Reached, steps));
+                    }
+                }
+            }
+            OdeSolverStopReason::InternalTimestep => {}
+        }
+    }
+}
+
+/// The segment's end, time and state from a finished `solver`, and its history if the
+/// segment reached its stop time (after an event the next segment restarts).
+#[allow(clippy::type_complexity)]
+fn finish<'p, Eqn, S>(
+    solver: S,
+    end: Result<(SegmentEnd, usize), diffsol::error::DiffsolError>,
+    keep: impl FnOnce(S::State) -> Saved,
+) -> (
+    Result<SegmentEnd, diffsol::error::DiffsolError>,
+    f64,
+    Vec<f64>,
+    Option<Saved>,
+    usize,
+)
+where
+    Eqn: OdeEquations<T = f64, V = V> + 'p,
+    S: OdeSolverMethod<'p, Eqn>,
+{
+    let state = solver.state();
+    let (t, x) = (state.t, state.y.batch_as_slice(0).to_vec());
+    match end {
+        Ok((end, steps)) => {
+            let saved = matches!(end, SegmentEnd::Reached).then(|| keep(solver.into_state()));
+            (Ok(end), t, x, saved, steps)
+        }
+        Err(e) => (Err(e), t, x, None, 0),
+    }
+}
+
+impl Stepper for Integrator<'_> {
+    fn label(&self) -> &str {
+        self.inst.label()
+    }
+    fn set_communication_point(&mut self, _t: f64) {}
+    fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), FmuError> {
+        self.inst.get_real(vrs, values)
+    }
+    // A changed input makes the derivatives jump: the solver's history no longer holds.
+    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmuError> {
+        let mut old = vec![0.0; vrs.len()];
+        self.inst.get_real(vrs, &mut old)?;
+        if old.iter().zip(values).any(|(a, b)| a.to_bits() != b.to_bits()) {
+            self.saved = None;
+            self.inst.set_real(vrs, values)?;
+        }
+        Ok(())
+    }
+    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), FmuError> {
+        let mut old = vec![0; vrs.len()];
+        self.inst.get_integer(vrs, &mut old)?;
+        if old != values {
+            self.saved = None;
+            self.inst.set_integer(vrs, values)?;
+        }
+        Ok(())
+    }
+    fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), FmuError> {
+        let mut old = vec![false; vrs.len()];
+        self.inst.get_boolean(vrs, &mut old)?;
+        if old != values {
+            self.saved = None;
+            self.inst.set_boolean(vrs, values)?;
+        }
+        Ok(())
+    }
+    fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<(), FmuError> {
+        self.inst.get_integer(vrs, values)
+    }
+    fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<(), FmuError> {
+        self.inst.get_boolean(vrs, values)
+    }
+    fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>, FmuError> {
+        self.inst.get_string(vrs)
+    }
+    fn do_step(&mut self, h: f64) -> Result<(), FmuError> {
+        self.advance(self.time + h)
+    }
+    fn ended_at(&self) -> Option<f64> {
+        self.ended_at
+    }
+    fn terminate(&mut self) -> Result<(), FmuError> {
+        self.inst.terminate()
+    }
+}

@@ -1,0 +1,334 @@
+//! FMUs in the style of other tools' exports, written in C (`tests/c/`), not through our
+//! export layer: Model Exchange with state events, time events and stiffness, and every
+//! FMI 2.0 variable type. Each is checked against a closed form where one exists and
+//! against FMPy (whose Model Exchange runs use CVode).
+
+use fmusyn_tests::{c_fmu, fmpy_simulate, fmusyn, fmusyn_ok, read_cells};
+use std::path::Path;
+
+/// The numeric column `name` of a CSV file read by [`read_cells`].
+fn column(names: &[String], rows: &[Vec<String>], name: &str) -> Vec<f64> {
+    let j = names
+        .iter()
+        .position(|n| n == name)
+        .unwrap_or_else(|| panic!("no column {name} in {names:?}"));
+    rows.iter().map(|r| r[j].parse().expect("a number")).collect()
+}
+
+/// The value of `name` at each time of `grid`, from the last row at that time (after
+/// any event there, as fmusyn records it; FMPy records an event's rows before and after).
+fn on_grid(path: &Path, name: &str, grid: &[f64]) -> Vec<f64> {
+    let (names, rows) = read_cells(path);
+    let time = column(&names, &rows, "time");
+    let values = column(&names, &rows, name);
+    grid.iter()
+        .map(|&t| {
+            let i = time
+                .iter()
+                .rposition(|&s| (s - t).abs() < 1e-9)
+                .unwrap_or_else(|| panic!("no row at t = {t} in {}", path.display()));
+            values[i]
+        })
+        .collect()
+}
+
+/// The Model Exchange statistics line of `simulate --stats`: steps, derivative
+/// evaluations, events.
+fn statistics(stderr: &[u8]) -> (usize, usize, usize) {
+    let text = String::from_utf8_lossy(stderr);
+    let line = text
+        .lines()
+        .find(|l| l.contains("steps,"))
+        .unwrap_or_else(|| panic!("no statistics in {text}"));
+    let numbers: Vec<usize> = line
+        .split(|c: char| !c.is_ascii_digit())
+        .filter_map(|w| w.parse().ok())
+        .collect();
+    let n = numbers.len();
+    (numbers[n - 3], numbers[n - 2], numbers[n - 1])
+}
+
+#[test]
+fn a_model_exchange_only_ball_bounces_at_the_analytic_times() {
+    let (dir, fmu) = c_fmu("bouncing", "BouncingBall.fmu", &[]);
+    let out = dir.path().join("ball.csv");
+    let o = fmusyn(
+        dir.path(),
+        &[
+            "simulate",
+            fmu.to_str().unwrap(),
+            "--output",
+            "ball.csv",
+            "--stats",
+        ],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (names, rows) = read_cells(&out);
+    let mut seen: Vec<f64> = column(&names, &rows, "t_bounce");
+    seen.dedup();
+    seen.retain(|&t| t > 0.0);
+    // h(0) = 1, g = 9.81, e = 0.7: the first bounce at t1 = sqrt(2 h0 / g), then flights
+    // of 2 e^k v1 / g with v1 = g t1, until the speed after a bounce is below 0.1 m/s.
+    let (g, e) = (9.81f64, 0.7f64);
+    let t1 = (2.0 / g).sqrt();
+    let v1 = g * t1;
+    let mut analytic = vec![t1];
+    let mut k = 1;
+    while e.powi(k) * v1 >= 0.1 {
+        let last = *analytic.last().unwrap();
+        analytic.push(last + 2.0 * e.powi(k) * v1 / g);
+        k += 1;
+    }
+    assert_eq!(
+        seen.len(),
+        analytic.len(),
+        "bounces {seen:?}, analytic {analytic:?}"
+    );
+    for (s, a) in seen.iter().zip(&analytic) {
+        assert!((s - a).abs() < 1e-8, "bounce at {s}, analytic {a}");
+    }
+    let (_, _, events) = statistics(&o.stderr);
+    assert_eq!(events, analytic.len(), "one event per bounce");
+    let bounces = column(&names, &rows, "bounces");
+    assert_eq!(*bounces.last().unwrap(), analytic.len() as f64);
+
+    // FMPy (CVode at the same tolerance) on the same grid.
+    let theirs = dir.path().join("fmpy.csv");
+    fmpy_simulate(
+        &fmu,
+        3.0,
+        0.01,
+        &theirs,
+        &["--fmi-type", "ModelExchange", "--relative-tolerance", "1e-10"],
+    );
+    let grid: Vec<f64> = (0..=300).map(|k| k as f64 * 0.01).collect();
+    let ours = on_grid(&out, "h", &grid);
+    let fmpy = on_grid(&theirs, "h", &grid);
+    let worst = ours
+        .iter()
+        .zip(&fmpy)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-7, "h differs from FMPy's by up to {worst:e} m");
+}
+
+#[test]
+fn time_events_step_the_stair_on_both_interfaces_as_fmpy_does() {
+    let (dir, fmu) = c_fmu("stair", "Stair.fmu", &[]);
+    let grid: Vec<f64> = (0..=20).map(|k| k as f64 * 0.5).collect();
+    for interface in ["me", "cs"] {
+        let name = format!("{interface}.csv");
+        fmusyn_ok(
+            dir.path(),
+            &[
+                "simulate",
+                fmu.to_str().unwrap(),
+                "--interface",
+                interface,
+                "--output",
+                &name,
+            ],
+        );
+        let counter = on_grid(&dir.path().join(&name), "counter", &grid);
+        for (t, c) in grid.iter().zip(&counter) {
+            // After the event at each whole second.
+            assert_eq!(*c, 1.0 + t.floor(), "{interface}: counter at t = {t}");
+        }
+    }
+    let theirs = dir.path().join("fmpy.csv");
+    fmpy_simulate(&fmu, 10.0, 0.5, &theirs, &["--fmi-type", "ModelExchange"]);
+    assert_eq!(
+        on_grid(&theirs, "counter", &grid),
+        on_grid(&dir.path().join("me.csv"), "counter", &grid)
+    );
+}
+
+#[test]
+fn terminate_simulation_ends_the_run_with_a_last_row_at_its_time() {
+    let (dir, fmu) = c_fmu("stair", "Stair.fmu", &[]);
+    let o = fmusyn(
+        dir.path(),
+        &[
+            "simulate",
+            fmu.to_str().unwrap(),
+            "--interface",
+            "me",
+            "--start-values",
+            "stop_at=5",
+            "--output",
+            "short.csv",
+        ],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(stderr.contains("ended the simulation at t = 4"), "{stderr}");
+    let (names, rows) = read_cells(&dir.path().join("short.csv"));
+    let time = column(&names, &rows, "time");
+    assert_eq!(*time.last().unwrap(), 4.0);
+    assert_eq!(*column(&names, &rows, "counter").last().unwrap(), 5.0);
+}
+
+#[test]
+fn bdf_solves_the_stiff_robertson_kinetics_that_an_explicit_method_crawls_through() {
+    let (dir, fmu) = c_fmu("robertson", "Robertson.fmu", &[]);
+    let run = |solver: &str| {
+        let name = format!("{solver}.csv");
+        let o = fmusyn(
+            dir.path(),
+            &[
+                "simulate",
+                fmu.to_str().unwrap(),
+                "--solver",
+                solver,
+                "--stats",
+                "--output",
+                &name,
+            ],
+        );
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let (names, rows) = read_cells(&dir.path().join(name));
+        let last: Vec<f64> = ["y1", "y2", "y3"]
+            .iter()
+            .map(|y| *column(&names, &rows, y).last().unwrap())
+            .collect();
+        (statistics(&o.stderr), last)
+    };
+    let ((bdf_steps, _, _), y) = run("bdf");
+    let ((rk_steps, _, _), _) = run("tsit45");
+    assert!(bdf_steps < 1000, "BDF took {bdf_steps} steps");
+    assert!(
+        rk_steps > 20 * bdf_steps,
+        "the explicit method took {rk_steps} steps, BDF {bdf_steps}: is the model stiff?"
+    );
+    // The reference solution at t = 40 (Hairer and Wanner, Solving ODEs II).
+    let reference = [0.715_827_068_7, 9.185_534_765e-6, 0.284_163_745_7];
+    for (i, (a, b)) in y.iter().zip(reference).enumerate() {
+        assert!((a - b).abs() < 1e-6 * b, "y{}(40) = {a}, reference {b}", i + 1);
+    }
+    let theirs = dir.path().join("fmpy.csv");
+    fmpy_simulate(
+        &fmu,
+        40.0,
+        1.0,
+        &theirs,
+        &["--fmi-type", "ModelExchange", "--relative-tolerance", "1e-8"],
+    );
+    let fmpy = on_grid(&theirs, "y1", &[40.0])[0];
+    assert!((y[0] - fmpy).abs() < 1e-6, "y1(40): fmusyn {}, FMPy {fmpy}", y[0]);
+}
+
+#[test]
+fn every_variable_type_is_an_input_an_output_and_a_start_value() {
+    let (dir, fmu) = c_fmu("types", "Types.fmu", &[]);
+    let f = fmu.to_str().unwrap();
+    let info = fmusyn_ok(dir.path(), &["info", f]);
+    assert!(
+        info.contains("enum Mode") && info.contains("{Off=1, Scale=2, Double=3}"),
+        "{info}"
+    );
+    std::fs::write(
+        dir.path().join("in.csv"),
+        "time,u,n,mode,enable\n0,1,0,2,1\n0.5,1,3,3,0\n0.75,2,3,3,1\n",
+    )
+    .unwrap();
+    let start = ["offset=5", "invert=true", "prefix=q", "label=zz"];
+    let mut args = vec![
+        "simulate",
+        f,
+        "--input",
+        "in.csv",
+        "--output",
+        "ours.csv",
+        "--start-values",
+    ];
+    args.extend(start);
+    fmusyn_ok(dir.path(), &args);
+    let (names, rows) = read_cells(&dir.path().join("ours.csv"));
+    assert_eq!(
+        names,
+        ["time", "y", "count", "mode_out", "positive", "tag"],
+        "Strings last"
+    );
+    let at = |t: f64| {
+        rows.iter()
+            .find(|r| (r[0].parse::<f64>().unwrap() - t).abs() < 1e-9)
+            .unwrap()
+            .clone()
+    };
+    // Discrete inputs hold the last sample: mode and n change at 0.5, not before.
+    assert_eq!(at(0.4)[1..], ["2.0", "9.0", "2.0", "0.0", "q:zz"]);
+    assert_eq!(at(0.5)[1..], ["3.0", "10.0", "3.0", "0.0", "q:zz"]);
+    // u is interpolated (1.2 at t = 0.6), but enable is off until 0.75.
+    assert_eq!(at(0.6)[1], "3.0");
+    // At 0.8: y = gain 2 * u 2 * factor(Double) 2 + n 3; positive = (y > 0) xor invert.
+    assert_eq!(at(0.8)[1..5], ["11.0", "13.0", "3.0", "0.0"]);
+
+    // An Enumeration start value by item name, and FMPy on the same FMU and values.
+    fmusyn_ok(
+        dir.path(),
+        &[
+            "simulate",
+            f,
+            "--output",
+            "named.csv",
+            "--start-values",
+            "mode=Double",
+            "n=1",
+        ],
+    );
+    let fmpy = dir.path().join("fmpy.csv");
+    fmpy_simulate(&fmu, 1.0, 0.1, &fmpy, &["mode=3", "n=1"]);
+    let grid: Vec<f64> = (0..=10).map(|k| k as f64 * 0.1).collect();
+    for name in ["y", "count", "mode_out", "positive"] {
+        assert_eq!(
+            on_grid(&dir.path().join("named.csv"), name, &grid),
+            on_grid(&fmpy, name, &grid),
+            "{name}"
+        );
+    }
+}
+
+#[test]
+fn type_errors_name_the_variable_in_one_line() {
+    let (dir, fmu) = c_fmu("types", "Types.fmu", &[]);
+    let f = fmu.to_str().unwrap();
+    let error = |args: &[&str]| {
+        let o = fmusyn(dir.path(), args);
+        assert!(!o.status.success(), "{args:?} succeeded");
+        let e = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert_eq!(e.trim_end().lines().count(), 1, "{e}");
+        e
+    };
+    let e = error(&["simulate", f, "--start-values", "mode=Triple"]);
+    assert!(e.contains("'mode'") && e.contains("Off, Scale, Double"), "{e}");
+    let e = error(&["simulate", f, "--start-values", "mode=7"]);
+    assert!(e.contains("'mode'"), "{e}");
+    let e = error(&["simulate", f, "--start-values", "offset=1.5"]);
+    assert!(e.contains("'offset'") && e.contains("integer"), "{e}");
+    let e = error(&["simulate", f, "--start-values", "invert=maybe"]);
+    assert!(e.contains("'invert'") && e.contains("boolean"), "{e}");
+    std::fs::write(dir.path().join("half.csv"), "time,n\n0,0.5\n1,0.5\n").unwrap();
+    let e = error(&["simulate", f, "--input", "half.csv"]);
+    assert!(e.contains("'n'") && e.contains("whole number"), "{e}");
+    std::fs::write(
+        dir.path().join("c.toml"),
+        "controls = [\"u\"]\nregulated = [\"tag\"]\nmeasured = []\nki = [[1.0]]\nkx = [[]]\n",
+    )
+    .unwrap();
+    let e = error(&["simulate", f, "--controller", "c.toml"]);
+    assert!(e.contains("'tag' is a String"), "{e}");
+}
+
+#[test]
+fn linearize_leaves_out_the_variables_that_are_not_real() {
+    let (dir, fmu) = c_fmu("bouncing", "BouncingBall.fmu", &[]);
+    let json = fmusyn_ok(dir.path(), &["linearize", fmu.to_str().unwrap(), "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(v["states"], serde_json::json!(["h", "v"]));
+    assert_eq!(
+        v["outputs"],
+        serde_json::json!(["h", "v", "t_bounce"]),
+        "no Integer 'bounces'"
+    );
+    assert_eq!(v["A"], serde_json::json!([[0.0, 1.0], [0.0, 0.0]]));
+}
