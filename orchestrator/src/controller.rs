@@ -200,11 +200,16 @@ impl Controller {
         u.gemv(1.0, &self.dk, v, 1.0);
     }
 
+    /// The state derivative `dx = A_K xK + B_K v` (of the continuous-time controller).
+    pub fn derivative(&self, x: &DVector<f64>, v: &DVector<f64>, dx: &mut DVector<f64>) {
+        dx.gemv(1.0, &self.ak, x, 0.0);
+        dx.gemv(1.0, &self.bk, v, 1.0);
+    }
+
     /// One forward-Euler step of the controller state over `h`; `dx` is work space of the
     /// controller's order.
     pub fn advance(&self, x: &mut DVector<f64>, v: &DVector<f64>, h: f64, dx: &mut DVector<f64>) {
-        dx.gemv(1.0, &self.ak, x, 0.0);
-        dx.gemv(1.0, &self.bk, v, 1.0);
+        self.derivative(x, v, dx);
         x.axpy(h, dx, 1.0);
     }
 }

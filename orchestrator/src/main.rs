@@ -19,7 +19,7 @@ use clap::{Parser, Subcommand};
 use orchestrator::controller::Controller;
 use orchestrator::fmu::{Fmu, Kind, ModelDescription, ScalarVariable};
 use orchestrator::linearize::linearize;
-use orchestrator::model_exchange::{self, Method};
+use orchestrator::model_exchange::{self, Method, TimeBase};
 use orchestrator::plot::{Panel, write_svg};
 use orchestrator::signal::Signal;
 use orchestrator::simulate::{Drive, Interface, Setup};
@@ -191,6 +191,11 @@ struct ExperimentArgs {
     /// Model Exchange: relative tolerance (default: the FMU's default experiment, else 1e-6).
     #[arg(long)]
     tolerance: Option<f64>,
+    /// Model Exchange: how the controller and input signals act, sampled (held over each
+    /// communication step, as with Co-Simulation; the default) or continuous (recomputed
+    /// at every evaluation of the derivatives, controller states integrated with the plant).
+    #[arg(long, default_value = "sampled")]
+    time_base: TimeBase,
 }
 
 /// `cs` or `me`.
@@ -204,9 +209,18 @@ fn parse_interface(s: &str) -> std::result::Result<Kind, String> {
 
 impl ExperimentArgs {
     fn interface(&self, md: &ModelDescription, fmu: &Path) -> Result<Interface> {
-        let options = model_exchange::Options::for_model(md, self.solver, self.tolerance)
+        let mut options = model_exchange::Options::for_model(md, self.solver, self.tolerance)
             .map_err(|e| anyhow!("--tolerance: {e}"))?;
-        Interface::choose(md, self.interface, options).map_err(|e| anyhow!("{}: {e}", fmu.display()))
+        options.time_base = self.time_base;
+        let interface =
+            Interface::choose(md, self.interface, options).map_err(|e| anyhow!("{}: {e}", fmu.display()))?;
+        if interface == Interface::CoSimulation && self.time_base == TimeBase::Continuous {
+            bail!(
+                "{}: --time-base continuous needs Model Exchange (--interface me); a Co-Simulation FMU is sampled",
+                fmu.display()
+            );
+        }
+        Ok(interface)
     }
 
     fn setup(&self, md: &ModelDescription, fmu: &Path) -> Result<Setup> {

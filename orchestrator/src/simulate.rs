@@ -120,7 +120,7 @@ pub fn simulate(
     match interface {
         Interface::CoSimulation => run_observed(inst, md, setup, drive, on_row).map(|t| (t, None)),
         Interface::ModelExchange(options) => {
-            let mut me = Integrator::start(inst, md, setup.start_time, *options).map_err(failed)?;
+            let mut me = Integrator::start(inst, md, setup.start_time, *options, drive).map_err(failed)?;
             let traj = run_observed(&mut me, md, setup, drive, on_row)?;
             Ok((traj, Some(me.statistics())))
         }
@@ -283,6 +283,12 @@ pub trait Stepper {
     fn ended_at(&self) -> Option<f64> {
         None
     }
+    /// A stepper that closes the loop itself (the continuous time base of Model
+    /// Exchange): the controls it applies now. The caller then leaves the inputs and the
+    /// controller to it and only records.
+    fn loop_controls(&self) -> Option<Vec<f64>> {
+        None
+    }
     /// Ends a finished simulation (`fmi2Terminate`, where the FMU may write files or
     /// release resources).
     fn terminate(&mut self) -> Result<(), FmuError> {
@@ -428,7 +434,8 @@ fn run_into<P: Stepper>(
     let (mut k, mut t, mut last) = (0, grid[0], grid.len() == 1);
     loop {
         inst.set_communication_point(t);
-        if !inputs.is_empty() {
+        let closed_inside = inst.loop_controls();
+        if !inputs.is_empty() && closed_inside.is_none() {
             for (i, (v, (_, signal))) in in_vals.iter_mut().zip(&drive.inputs).enumerate() {
                 *v = if inputs.is_real(i) {
                     signal.value(t)
@@ -454,8 +461,13 @@ fn run_into<P: Stepper>(
             for (vi, e) in v.iter_mut().zip(errors.chain(y.iter().copied())) {
                 *vi = e;
             }
-            c.output(xk, &v, &mut u);
-            inst.set_real(u_vrs, u.as_slice())?;
+            match &closed_inside {
+                Some(applied) => u.copy_from_slice(applied),
+                None => {
+                    c.output(xk, &v, &mut u);
+                    inst.set_real(u_vrs, u.as_slice())?;
+                }
+            }
             row.extend_from_slice(u.as_slice());
             row.extend_from_slice(&r);
         }
@@ -476,7 +488,7 @@ fn run_into<P: Stepper>(
                 grid[k]
             }
         };
-        if let (Some((c, _)), Some(xk)) = (&drive.controller, &mut xk) {
+        if let (Some((c, _)), Some(xk), None) = (&drive.controller, &mut xk, &closed_inside) {
             c.advance(xk, &v, next - t, &mut dxk);
         }
         t = next;

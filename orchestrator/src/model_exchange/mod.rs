@@ -25,12 +25,15 @@
 //! current state, as after an event, since the derivatives jump. Integration is serial
 //! and deterministic: the same inputs give bit-identical results.
 
+mod feedback;
+
 use crate::fmu::{FmuError, Instance, ModelDescription};
-use crate::simulate::Stepper;
+use crate::simulate::{Drive, Stepper};
 use diffsol::{
-    BdfState, NalgebraLU, NalgebraMat, OdeBuilder, OdeEquations, OdeSolverMethod, OdeSolverStopReason,
-    RkState,
+    BdfState, NalgebraLU, NalgebraMat, OdeBuilder, OdeEquations, OdeSolverMethod, OdeSolverState,
+    OdeSolverStopReason, RkState,
 };
+use feedback::Feedback;
 use std::cell::RefCell;
 
 /// The ODE method.
@@ -58,6 +61,30 @@ impl std::str::FromStr for Method {
     }
 }
 
+/// When a controller acts on a Model Exchange FMU.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TimeBase {
+    /// Sample and hold at the communication points, the controller state by forward
+    /// Euler, as with a Co-Simulation FMU (the default: the same loop on either interface).
+    #[default]
+    Sampled,
+    /// The controller's states are integrated with the plant's in one ODE and the control
+    /// (and every input signal) is recomputed at every evaluation of the derivatives.
+    Continuous,
+}
+
+impl std::str::FromStr for TimeBase {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "sampled" => Ok(TimeBase::Sampled),
+            "continuous" => Ok(TimeBase::Continuous),
+            _ => Err(format!("unknown time base '{s}' (sampled or continuous)")),
+        }
+    }
+}
+
 /// The relative tolerance when neither the user nor the FMU's default experiment gives one.
 pub const DEFAULT_TOLERANCE: f64 = 1e-6;
 
@@ -67,6 +94,8 @@ pub struct Options {
     pub method: Method,
     /// Relative tolerance; the absolute one is this times each state's nominal.
     pub tolerance: f64,
+    /// How a controller and input signals act.
+    pub time_base: TimeBase,
 }
 
 impl Options {
@@ -79,7 +108,11 @@ impl Options {
         if !(tolerance > 0.0 && tolerance < 1.0) {
             return Err(format!("the tolerance must lie in (0, 1), not {tolerance}"));
         }
-        Ok(Options { method, tolerance })
+        Ok(Options {
+            method,
+            tolerance,
+            time_base: TimeBase::default(),
+        })
     }
 }
 
@@ -119,7 +152,11 @@ pub struct Statistics {
 pub struct Integrator<'i> {
     inst: &'i mut Instance,
     options: Options,
-    /// Continuous states at `time`.
+    /// The continuous time base's loop, if a controller or input signals act.
+    feedback: Option<Feedback<'i>>,
+    /// The FMU's continuous states.
+    nx: usize,
+    /// The FMU's continuous states at `time`, then the controller's (continuous time base).
     x: Vec<f64>,
     nominals: Vec<f64>,
     indicators: usize,
@@ -127,6 +164,11 @@ pub struct Integrator<'i> {
     next_time_event: Option<f64>,
     ended_at: Option<f64>,
     saved: Option<Saved>,
+    /// The longest step of the last segment (or the solver's proposal, if longer): a
+    /// restart after an input change tries twice this first, the most the
+    /// solvers grow a step by, instead of the first-step heuristic's tiny step (the stop
+    /// time clips it; error control shortens it where it is too long).
+    step_size: Option<f64>,
     step_calls: bool,
     statistics: Statistics,
     /// Times of the events handled, in order.
@@ -135,15 +177,36 @@ pub struct Integrator<'i> {
 
 /// The FMU as the solver's closures see it: calls that cannot return an error keep the
 /// first one here and give NaN, which fails the step.
-struct Shared<'a> {
+struct Shared<'a, 'f> {
     inst: RefCell<&'a mut Instance>,
+    feedback: Option<&'a Feedback<'f>>,
+    nx: usize,
     error: RefCell<Option<FmuError>>,
     evaluations: std::cell::Cell<usize>,
     /// The FMU has no event indicators: the solver gets one that never changes sign.
     no_indicators: bool,
 }
 
-impl Shared<'_> {
+/// Sets the FMU to time `t` and the state `x` (the FMU's `nx` states, then the
+/// controller's), the loop's inputs and control with it; the controller's state
+/// derivative goes to `dxk`.
+fn set_point(
+    inst: &mut Instance,
+    feedback: Option<&Feedback>,
+    nx: usize,
+    t: f64,
+    x: &[f64],
+    dxk: &mut [f64],
+) -> Result<(), FmuError> {
+    inst.set_time(t)?;
+    inst.set_continuous_states(&x[..nx])?;
+    match feedback {
+        Some(f) => f.apply(inst, t, &x[nx..], dxk),
+        None => Ok(()),
+    }
+}
+
+impl Shared<'_, '_> {
     fn guarded(&self, out: &mut [f64], f: impl FnOnce(&mut Instance, &mut [f64]) -> Result<(), FmuError>) {
         if self.error.borrow().is_some() {
             out.fill(f64::NAN);
@@ -158,10 +221,11 @@ impl Shared<'_> {
 
     fn derivatives(&self, x: &[f64], t: f64, dx: &mut [f64]) {
         self.evaluations.set(self.evaluations.get() + 1);
+        let (feedback, nx) = (self.feedback, self.nx);
         self.guarded(dx, |inst, dx| {
-            inst.set_time(t)?;
-            inst.set_continuous_states(x)?;
-            inst.get_derivatives(dx)
+            let (plant, controller) = dx.split_at_mut(nx);
+            set_point(inst, feedback, nx, t, x, controller)?;
+            inst.get_derivatives(plant)
         });
     }
 
@@ -188,9 +252,10 @@ impl Shared<'_> {
             z.fill(1.0);
             return;
         }
+        let (feedback, nx) = (self.feedback, self.nx);
         self.guarded(z, |inst, z| {
-            inst.set_time(t)?;
-            inst.set_continuous_states(x)?;
+            let mut dxk = vec![0.0; x.len() - nx];
+            set_point(inst, feedback, nx, t, x, &mut dxk)?;
             inst.get_event_indicators(z)
         });
     }
@@ -198,14 +263,22 @@ impl Shared<'_> {
 
 impl<'i> Integrator<'i> {
     /// Takes an initialized instance (after `fmi2ExitInitializationMode`, so in Event
-    /// Mode), runs the initial event iteration and enters Continuous-Time Mode.
+    /// Mode), runs the initial event iteration and enters Continuous-Time Mode. With the
+    /// continuous time base, the integrator applies `drive` itself (controller states
+    /// start at zero); with the sampled one, the caller does.
     pub fn start(
         inst: &'i mut Instance,
         md: &ModelDescription,
         start_time: f64,
         options: Options,
+        drive: &'i Drive,
     ) -> Result<Self, FmuError> {
         let nx = md.derivatives.len();
+        let feedback = match options.time_base {
+            TimeBase::Continuous => Feedback::new(md, inst.label(), drive)?,
+            TimeBase::Sampled => None,
+        };
+        let n = nx + feedback.as_ref().map_or(0, Feedback::order);
         let step_calls = !md
             .model_exchange
             .as_ref()
@@ -213,18 +286,22 @@ impl<'i> Integrator<'i> {
         let mut me = Integrator {
             inst,
             options,
-            x: vec![0.0; nx],
-            nominals: vec![1.0; nx],
+            feedback,
+            nx,
+            x: vec![0.0; n],
+            nominals: vec![1.0; n],
             indicators: md.number_of_event_indicators,
             time: start_time,
             next_time_event: None,
             ended_at: None,
             saved: None,
+            step_size: None,
             step_calls,
             statistics: Statistics::default(),
             events: Vec::new(),
         };
         me.settle(false)?;
+        me.set_point()?;
         Ok(me)
     }
 
@@ -253,12 +330,13 @@ impl<'i> Integrator<'i> {
         }
         self.inst.enter_continuous_time_mode()?;
         // Read unconditionally at the start; after events only when they changed.
+        let nx = self.nx;
         if !counted || update.states_changed {
-            self.inst.get_continuous_states(&mut self.x)?;
+            self.inst.get_continuous_states(&mut self.x[..nx])?;
         }
         if !counted || update.nominals_changed {
-            self.inst.get_nominals(&mut self.nominals)?;
-            for n in &mut self.nominals {
+            self.inst.get_nominals(&mut self.nominals[..nx])?;
+            for n in &mut self.nominals[..nx] {
                 // The standard asks for positive nominals; a zero or NaN one would stop
                 // error control.
                 if !(n.is_finite() && *n > 0.0) {
@@ -271,12 +349,31 @@ impl<'i> Integrator<'i> {
         Ok(())
     }
 
+    /// Sets the FMU to the current time and state (and the loop's control with them).
+    fn set_point(&mut self) -> Result<(), FmuError> {
+        let mut dxk = vec![0.0; self.x.len() - self.nx];
+        set_point(
+            self.inst,
+            self.feedback.as_ref(),
+            self.nx,
+            self.time,
+            &self.x,
+            &mut dxk,
+        )
+    }
+
     /// Handles an event at the current time and state.
     fn event(&mut self) -> Result<(), FmuError> {
-        self.inst.set_time(self.time)?;
-        self.inst.set_continuous_states(&self.x)?;
+        // The dynamics may change at an event: the next segment starts with the
+        // first-step heuristic, not the last step size.
+        self.step_size = None;
+        self.set_point()?;
         self.inst.enter_event_mode()?;
-        self.settle(true)
+        self.settle(true)?;
+        if self.ended_at.is_none() {
+            self.set_point()?;
+        }
+        Ok(())
     }
 
     /// Integrates from the current time to `stop` (or the first event before it).
@@ -287,6 +384,8 @@ impl<'i> Integrator<'i> {
         let x0 = self.x.clone();
         let shared = Shared {
             inst: RefCell::new(&mut *self.inst),
+            feedback: self.feedback.as_ref(),
+            nx: self.nx,
             error: RefCell::new(None),
             evaluations: std::cell::Cell::new(0),
             no_indicators: self.indicators == 0,
@@ -304,6 +403,7 @@ impl<'i> Integrator<'i> {
         };
         let problem = OdeBuilder::<M>::new()
             .t0(self.time)
+            .h0(self.step_size.map_or(1.0, |h| 2.0 * h))
             .rtol(rtol)
             .atol(atol)
             .rhs_implicit(
@@ -315,10 +415,13 @@ impl<'i> Integrator<'i> {
             .build()
             .map_err(|e| solver_error(e, &shared, self.time))?;
         let saved = self.saved.take();
-        let (end, t, x, saved, steps) = match self.options.method {
+        let restart = self.step_size.is_some();
+        let (end, t, x, saved) = match self.options.method {
             Method::Bdf => {
                 let solver = match saved {
                     Some(Saved::Bdf(state)) => problem.bdf_solver::<LinearSolver>(state),
+                    _ if restart => BdfState::new_without_initialise(&problem)
+                        .and_then(|state| problem.bdf_solver::<LinearSolver>(state)),
                     _ => problem.bdf::<LinearSolver>(),
                 };
                 let mut solver = solver.map_err(|e| solver_error(e, &shared, self.time))?;
@@ -328,6 +431,8 @@ impl<'i> Integrator<'i> {
             Method::Esdirk34 => {
                 let solver = match saved {
                     Some(Saved::Rk(state)) => problem.esdirk34_solver::<LinearSolver>(state),
+                    _ if restart => RkState::new_without_initialise(&problem)
+                        .and_then(|state| problem.esdirk34_solver::<LinearSolver>(state)),
                     _ => problem.esdirk34::<LinearSolver>(),
                 };
                 let mut solver = solver.map_err(|e| solver_error(e, &shared, self.time))?;
@@ -337,6 +442,8 @@ impl<'i> Integrator<'i> {
             Method::Tsit45 => {
                 let solver = match saved {
                     Some(Saved::Rk(state)) => problem.tsit45_solver(state),
+                    _ if restart => RkState::new_without_initialise(&problem)
+                        .and_then(|state| problem.tsit45_solver(state)),
                     _ => problem.tsit45(),
                 };
                 let mut solver = solver.map_err(|e| solver_error(e, &shared, self.time))?;
@@ -344,9 +451,14 @@ impl<'i> Integrator<'i> {
                 finish(solver, end, Saved::Rk)
             }
         };
-        self.statistics.steps += steps;
         self.statistics.derivative_evaluations += shared.evaluations.get();
-        let end = end.map_err(|e| solver_error(e, &shared, t))?;
+        let Driven {
+            end,
+            steps,
+            step_size,
+        } = end.map_err(|e| solver_error(e, &shared, t))?;
+        self.statistics.steps += steps;
+        self.step_size = step_size.or(self.step_size);
         if let Some(e) = shared.error.borrow_mut().take() {
             return Err(e);
         }
@@ -362,8 +474,7 @@ impl<'i> Integrator<'i> {
             });
         }
         // The FMU at the segment's end, where the caller reads it.
-        self.inst.set_time(t)?;
-        self.inst.set_continuous_states(&self.x)?;
+        self.set_point()?;
         Ok(end)
     }
 
@@ -388,50 +499,68 @@ impl<'i> Integrator<'i> {
     }
 }
 
+/// What [`drive`] did.
+struct Driven {
+    end: SegmentEnd,
+    /// Accepted steps.
+    steps: usize,
+    /// The larger of the longest step taken and the solver's proposals.
+    step_size: Option<f64>,
+}
+
 /// Runs `solver` to `stop` or the first event.
 fn drive<'p, Eqn, S>(
     solver: &mut S,
     shared: &Shared,
     stop: f64,
     step_calls: bool,
-) -> Result<(SegmentEnd, usize), diffsol::error::DiffsolError>
+) -> Result<Driven, diffsol::error::DiffsolError>
 where
     Eqn: OdeEquations<T = f64, V = V> + 'p,
     S: OdeSolverMethod<'p, Eqn>,
 {
     solver.set_stop_time(stop)?;
-    let mut steps = 0;
+    let mut done = Driven {
+        end: SegmentEnd::Reached,
+        steps: 0,
+        step_size: None,
+    };
     loop {
+        let before = solver.state().t;
         let reason = solver.step()?;
-        steps += 1;
+        done.steps += 1;
+        // The longest step taken (proposals near a stop time are clipped to it).
+        let taken = solver.state().t - before;
+        done.step_size = Some(taken.max(done.step_size.unwrap_or(0.0)));
         if shared.error.borrow().is_some() {
-            return Ok((SegmentEnd::Reached, steps));
+            return Ok(done);
         }
         match reason {
-            OdeSolverStopReason::TstopReached => return Ok((SegmentEnd::Reached, steps)),
+            OdeSolverStopReason::TstopReached => return Ok(done),
             OdeSolverStopReason::RootFound(t, _) => {
                 solver.state_mut_back(t)?;
-                return Ok((SegmentEnd::Event, steps));
+                done.end = SegmentEnd::Event;
+                return Ok(done);
             }
-            OdeSolverStopReason::InternalTimestep if step_calls => {
+            OdeSolverStopReason::InternalTimestep => {
+                done.step_size = Some(solver.state().h.max(done.step_size.unwrap_or(0.0)));
+                if !step_calls {
+                    continue;
+                }
                 let state = solver.state();
-                let t = state.t;
+                let (t, x) = (state.t, state.y.batch_as_slice(0));
                 let mut inst = shared.inst.borrow_mut();
-                let asked = inst
-                    .set_time(t)
-                    .and_then(|()| inst.set_continuous_states(state.y.batch_as_slice(0)))
+                let mut dxk = vec![0.0; x.len() - shared.nx];
+                let asked = set_point(&mut inst, shared.feedback, shared.nx, t, x, &mut dxk)
                     .and_then(|()| inst.completed_integrator_step());
                 match asked {
-                    Ok((_, true)) => return Ok((SegmentEnd::Terminate, steps)),
-                    Ok((true, false)) => return Ok((SegmentEnd::Event, steps)),
-                    Ok((false, false)) => {}
-                    Err(e) => {
-                        *shared.error.borrow_mut() = Some(e);
-                        return Ok((SegmentEnd::Reached, steps));
-                    }
+                    Ok((_, true)) => done.end = SegmentEnd::Terminate,
+                    Ok((true, false)) => done.end = SegmentEnd::Event,
+                    Ok((false, false)) => continue,
+                    Err(e) => *shared.error.borrow_mut() = Some(e),
                 }
+                return Ok(done);
             }
-            OdeSolverStopReason::InternalTimestep => {}
         }
     }
 }
@@ -441,14 +570,13 @@ where
 #[allow(clippy::type_complexity)]
 fn finish<'p, Eqn, S>(
     solver: S,
-    end: Result<(SegmentEnd, usize), diffsol::error::DiffsolError>,
+    driven: Result<Driven, diffsol::error::DiffsolError>,
     keep: impl FnOnce(S::State) -> Saved,
 ) -> (
-    Result<SegmentEnd, diffsol::error::DiffsolError>,
+    Result<Driven, diffsol::error::DiffsolError>,
     f64,
     Vec<f64>,
     Option<Saved>,
-    usize,
 )
 where
     Eqn: OdeEquations<T = f64, V = V> + 'p,
@@ -456,13 +584,11 @@ where
 {
     let state = solver.state();
     let (t, x) = (state.t, state.y.batch_as_slice(0).to_vec());
-    match end {
-        Ok((end, steps)) => {
-            let saved = matches!(end, SegmentEnd::Reached).then(|| keep(solver.into_state()));
-            (Ok(end), t, x, saved, steps)
-        }
-        Err(e) => (Err(e), t, x, None, 0),
-    }
+    let saved = match &driven {
+        Ok(d) if matches!(d.end, SegmentEnd::Reached) => Some(keep(solver.into_state())),
+        _ => None,
+    };
+    (driven, t, x, saved)
 }
 
 impl Stepper for Integrator<'_> {
@@ -515,6 +641,9 @@ impl Stepper for Integrator<'_> {
     }
     fn ended_at(&self) -> Option<f64> {
         self.ended_at
+    }
+    fn loop_controls(&self) -> Option<Vec<f64>> {
+        self.feedback.as_ref().map(Feedback::controls)
     }
     fn terminate(&mut self) -> Result<(), FmuError> {
         self.inst.terminate()
