@@ -337,7 +337,28 @@ fn a_variant_can_run_on_the_linearization() {
 #[test]
 fn forward_differences_match_richardson_extrapolated_central_differences() {
     let dir = tempfile::tempdir().unwrap();
-    let problem = Problem::load(&launcher_problem(dir.path())).unwrap();
+    let worst = richardson_check(&launcher_problem(dir.path()));
+    eprintln!("largest relative error of the forward-difference sensitivities: {worst:e}");
+}
+
+/// The same accuracy check with the launcher integrated by fmusyn (Model Exchange,
+/// the design default Tsit45, sampled loop) instead of the FMU's own RK4.
+#[test]
+fn forward_differences_stay_accurate_on_a_model_exchange_plant() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = launcher_problem(dir.path());
+    let text = std::fs::read_to_string(&path).unwrap();
+    let me = text.replace("[plant]\n", "[plant]\ninterface = \"me\"\n");
+    assert_ne!(me, text);
+    std::fs::write(&path, me).unwrap();
+    let worst = richardson_check(&path);
+    eprintln!("Model Exchange: largest relative error of the forward-difference sensitivities: {worst:e}");
+}
+
+/// The largest relative error of the forward-difference sensitivities of a launcher
+/// problem against Richardson-extrapolated central differences (each below 1e-6).
+fn richardson_check(path: &Path) -> f64 {
+    let problem = Problem::load(path).unwrap();
     let fmu = Fmu::open(&problem.fmu).unwrap();
     let ev = Evaluator::new(&problem, &fmu).unwrap();
     let kappa = problem.space.get(&problem.controller);
@@ -389,7 +410,7 @@ fn forward_differences_match_richardson_extrapolated_central_differences() {
             assert!(err < 1e-6, "d {signal} / d {name}: relative error {err:e}");
         }
     }
-    eprintln!("largest relative error of the forward-difference sensitivities: {worst:e}");
+    worst
 }
 
 #[test]

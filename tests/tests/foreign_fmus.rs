@@ -332,3 +332,72 @@ fn linearize_leaves_out_the_variables_that_are_not_real() {
     );
     assert_eq!(v["A"], serde_json::json!([[0.0, 1.0], [0.0, 0.0]]));
 }
+
+/// The PI loop on the Model Exchange lag, `u = 2 integral(r - y) - 0.5 y`, closes to
+/// `y'' + 3 y' + 4 y = 4 r`: for a unit step, `y = 1 - e^(-1.5 t) (cos(w t) + (1.5 / w)
+/// sin(w t))` with `w = sqrt(1.75)`. The continuous time base follows it to the
+/// solver's tolerance; the sampled one is a different (discrete) loop, off by O(h).
+#[test]
+fn the_continuous_loop_follows_the_closed_form_of_a_linear_loop() {
+    let (dir, fmu) = c_fmu("lag_me", "LagME.fmu", &[]);
+    std::fs::write(
+        dir.path().join("pi.toml"),
+        "controls = [\"u\"]\nregulated = [\"y\"]\nmeasured = [\"y\"]\nki = [[2.0]]\nkx = [[-0.5]]\n",
+    )
+    .unwrap();
+    let run = |time_base: &str| {
+        let name = format!("{time_base}.csv");
+        fmusyn_ok(
+            dir.path(),
+            &[
+                "simulate",
+                fmu.to_str().unwrap(),
+                "--controller",
+                "pi.toml",
+                "--reference",
+                "y=1",
+                "--stop-time",
+                "6",
+                "--step",
+                "0.01",
+                "--tolerance",
+                "1e-10",
+                "--time-base",
+                time_base,
+                "--output",
+                &name,
+            ],
+        );
+        let (names, rows) = read_cells(&dir.path().join(name));
+        let time = column(&names, &rows, "time");
+        let y = column(&names, &rows, "y");
+        let u = column(&names, &rows, "u");
+        (time, y, u)
+    };
+    let w = 1.75f64.sqrt();
+    let exact = |t: f64| 1.0 - (-1.5 * t).exp() * ((w * t).cos() + 1.5 / w * (w * t).sin());
+    let deviation = |(time, y, _): &(Vec<f64>, Vec<f64>, Vec<f64>)| {
+        time.iter()
+            .zip(y)
+            .map(|(&t, y)| (y - exact(t)).abs())
+            .fold(0.0, f64::max)
+    };
+    let continuous = run("continuous");
+    let sampled = run("sampled");
+    let (c, s) = (deviation(&continuous), deviation(&sampled));
+    assert!(c < 1e-8, "continuous loop: {c:e} from the closed form");
+    assert!(
+        s > 1e-3 && s < 2e-2,
+        "sampled loop: {s:e} from the closed form, O(h)"
+    );
+    // The control column is the law at each grid point: from tau y' = u - y,
+    // u = y + 0.5 y', with y' from the closed form.
+    let (time, _, u) = &continuous;
+    let dy = |t: f64| (-1.5 * t).exp() * (1.5 / w * 1.5 + w) * (w * t).sin();
+    for (&t, &u) in time.iter().zip(u).step_by(50) {
+        let law = exact(t) + 0.5 * dy(t);
+        assert!((u - law).abs() < 1e-7, "u({t}) = {u}, the law gives {law}");
+    }
+    let y_final = *continuous.1.last().unwrap();
+    assert!((y_final - 1.0).abs() < 1e-3, "integral action: y(6) = {y_final}");
+}

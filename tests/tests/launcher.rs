@@ -4,8 +4,9 @@
 use fmusyn_tests::{fmu, workspace};
 use orchestrator::controller::Controller;
 use orchestrator::fmu::{Fmu, Kind};
+use orchestrator::model_exchange::{Method, Options, TimeBase};
 use orchestrator::signal::Signal;
-use orchestrator::simulate::{Drive, Setup, initialize, run};
+use orchestrator::simulate::{Drive, Interface, Setup, initialize, run, simulate};
 use orchestrator::trajectory::Trajectory;
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
@@ -131,4 +132,103 @@ fn instances_move_between_threads() {
         .unwrap()
     });
     assert_eq!(a, b);
+}
+
+/// The step responses of controller (26) on the Model Exchange interface: `(time, theta,
+/// psi, phi)` columns of a `channel` step with the given time base and step.
+fn me_step_response(fmu: &Fmu, channel: &str, time_base: TimeBase, step: f64) -> Trajectory {
+    let (ctrl, _) =
+        Controller::load(&workspace().join("models/launcher/problems/controller26.toml")).unwrap();
+    let refs = ANGLES
+        .iter()
+        .map(|z| Signal::step(if *z == channel { DEG } else { 0.0 }))
+        .collect();
+    let drive = Drive {
+        controller: Some((&ctrl, refs)),
+        ..Drive::default()
+    };
+    let interface = Interface::ModelExchange(Options {
+        method: Method::Tsit45,
+        tolerance: 1e-10,
+        time_base,
+    });
+    let setup = Setup { step, ..setup() };
+    let mut inst = fmu.instantiate(Kind::ModelExchange, channel).unwrap();
+    simulate(
+        &mut inst,
+        fmu.description(),
+        &setup,
+        &drive,
+        &interface,
+        true,
+        &mut |_, _, _| {},
+    )
+    .map_err(|f| f.error.to_string())
+    .unwrap()
+    .0
+}
+
+/// Within 2% of the step from this time on, the overshoot, and the peak of the other two
+/// angles, as fractions of the step.
+fn step_figures(t: &Trajectory, channel: &str) -> (f64, f64, Vec<f64>) {
+    let j = t.index(channel).unwrap();
+    let settled = t
+        .time
+        .iter()
+        .zip(t.column(j))
+        .filter(|(_, z)| (z - DEG).abs() > 0.02 * DEG)
+        .map(|(t, _)| *t)
+        .fold(0.0, f64::max);
+    let overshoot = t.column(j).fold(f64::MIN, f64::max) / DEG - 1.0;
+    let others = ANGLES
+        .iter()
+        .filter(|z| **z != channel)
+        .map(|z| t.column(t.index(z).unwrap()).map(f64::abs).fold(0.0, f64::max) / DEG)
+        .collect();
+    (settled, overshoot, others)
+}
+
+/// As the communication step shrinks, the sampled loop (sample and hold, forward-Euler
+/// integral) converges to the continuous one at first order; and the continuous loop
+/// settles faster, with less overshoot, as the seed's continuous-time design intends.
+#[test]
+fn the_sampled_loop_converges_to_the_continuous_one_as_the_step_shrinks() {
+    let fmu = Fmu::open(fmu("Launcher")).unwrap();
+    let continuous = me_step_response(&fmu, "theta", TimeBase::Continuous, 0.0025);
+    let j = continuous.index("theta").unwrap();
+    let mut errors = Vec::new();
+    for (step, stride) in [(0.01, 4), (0.005, 2), (0.0025, 1)] {
+        let sampled = me_step_response(&fmu, "theta", TimeBase::Sampled, step);
+        let err = (0..continuous.len())
+            .step_by(4)
+            .map(|i| (continuous.row(i)[j] - sampled.row(i / stride)[j]).abs())
+            .fold(0.0, f64::max);
+        errors.push(err / DEG);
+    }
+    eprintln!("sampled vs continuous, largest theta difference / step: {errors:?}");
+    for pair in errors.windows(2) {
+        let ratio = pair[0] / pair[1];
+        assert!(
+            (1.7..2.4).contains(&ratio),
+            "halving the step divides the error by {ratio}"
+        );
+    }
+    for channel in ANGLES {
+        let cont = step_figures(
+            &me_step_response(&fmu, channel, TimeBase::Continuous, 0.01),
+            channel,
+        );
+        let samp = step_figures(&me_step_response(&fmu, channel, TimeBase::Sampled, 0.01), channel);
+        let cs = step_figures(&step_response(&fmu, channel, None), channel);
+        eprintln!("{channel}: continuous {cont:.4?}, sampled {samp:.4?}");
+        assert!(
+            (samp.0 - cs.0).abs() < 1e-9,
+            "sampled Model Exchange settles as Co-Simulation"
+        );
+        assert!(cont.0 < samp.0, "{channel}: the continuous loop settles first");
+        assert!(cont.1 < samp.1, "{channel}: with less overshoot");
+        for other in cont.2.iter().chain(&samp.2) {
+            assert!(*other < 0.02, "{channel}: couplings stay below 2%");
+        }
+    }
 }

@@ -18,10 +18,10 @@ use super::lti_evaluate::{LtiCheck, LtiCurve, LtiValue, ParameterStep};
 use super::models::Models;
 use super::problem::{Objective, ObjectiveKind, Problem, SignalRef};
 use crate::controller::Controller;
-use crate::fmu::{Fmu, Instance, Kind};
+use crate::fmu::{Fmu, Instance, VarType};
 use crate::linearize::Linearization;
 use crate::lti::LtiModel;
-use crate::simulate::{Drive, initialize, run};
+use crate::simulate::{Drive, Interface, run, simulate};
 use crate::trajectory::Trajectory;
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -142,6 +142,8 @@ pub struct Evaluator<'a> {
     lti: Vec<LtiCheck>,
     /// The output objective's terms: index among the linearization's outputs, weight.
     objective_output: Vec<(usize, f64)>,
+    /// How the FMU is simulated.
+    interface: Interface,
     pool: Mutex<Vec<Instance>>,
     /// Isolated mode: the FMU runs in these worker processes, never in this one.
     workers: Option<Arc<Workers>>,
@@ -224,9 +226,21 @@ impl<'a> Evaluator<'a> {
                 return Err(format!("controller: '{y}' is not an output of {file}"));
             }
         }
+        let text = |name: &str| md.variable(name).is_some_and(|v| v.var_type == VarType::String);
+        if let Some(y) = c.regulated.iter().chain(&c.measured).find(|y| text(y)) {
+            return Err(format!(
+                "controller: '{y}' of {file} is a String; a controller reads numbers"
+            ));
+        }
         for s in &problem.scenarios {
             for e in &s.envelopes {
                 let col = &e.signal.column;
+                if text(col) {
+                    return Err(format!(
+                        "scenario '{}': envelope signal '{col}' of {file} is a String; an envelope needs a number",
+                        s.name
+                    ));
+                }
                 if !(has(col, "output") || c.controls.contains(col)) {
                     return Err(format!(
                         "scenario '{}': envelope signal '{col}' is neither an output of {file} nor a control",
@@ -246,9 +260,11 @@ impl<'a> Evaluator<'a> {
                 return Err(format!("plant.design: '{name}' is not a parameter of {file}"));
             }
         }
+        let interface = problem.interface.choose(md).map_err(|e| format!("{file}: {e}"))?;
         Ok(Evaluator {
             problem,
             fmu,
+            interface,
             linear: problem.scenarios.iter().map(|s| s.linearized).collect(),
             models: Models::new(fmu, &problem.variants, &problem.frozen_states, None),
             lti: Vec::new(),
@@ -330,14 +346,22 @@ impl<'a> Evaluator<'a> {
             Some(i) => (i, false),
             None => (
                 self.fmu
-                    .instantiate(Kind::CoSimulation, "design")
+                    .instantiate(self.interface.kind(), "design")
                     .map_err(|e| e.to_string())?,
                 true,
             ),
         };
-        let result = initialize(&mut inst, md, &setup, fresh)
-            .map_err(|e| e.to_string())
-            .and_then(|()| run(&mut inst, md, &setup, &drive).map_err(|f| f.error.to_string()));
+        let result = simulate(
+            &mut inst,
+            md,
+            &setup,
+            &drive,
+            &self.interface,
+            fresh,
+            &mut |_, _, _| {},
+        )
+        .map(|(traj, _)| traj)
+        .map_err(|f| f.error.to_string());
         self.simulations.fetch_add(1, Ordering::Relaxed);
         self.pool.lock().unwrap_or_else(|e| e.into_inner()).push(inst);
         result.map_err(|e| format!("scenario '{}': {e}", scenario.name))

@@ -10,8 +10,10 @@ use super::space::DesignSpace;
 use super::sweep::{Sweep, SweepSpec};
 use super::worst_case::WorstCase;
 use crate::controller::{Controller, ControllerFile, one_line};
+use crate::fmu::{Kind, ModelDescription};
+use crate::model_exchange::{self, Method, TimeBase};
 use crate::signal::{Signal, SignalSpec};
-use crate::simulate::Setup;
+use crate::simulate::{Interface, Setup};
 use crate::variables::StartValue;
 use serde::Deserialize;
 use sha2::{Digest, Sha256};
@@ -163,6 +165,52 @@ pub struct PlantSpec {
     /// starts from its value in `start_values`.
     #[serde(default)]
     pub design: BTreeMap<String, [f64; 2]>,
+    /// `"cs"` or `"me"`; default Co-Simulation where the FMU has it, else Model Exchange.
+    pub interface: Option<InterfaceName>,
+    /// Model Exchange: the ODE solver; default Tsit45 in designs, whose steps end on the
+    /// communication grid, so that responses stay smooth in the gains for the
+    /// finite-difference sensitivities (BDF's error control makes them noisier).
+    pub solver: Option<Method>,
+    /// Model Exchange: relative tolerance (default: the FMU's default experiment, else
+    /// [`crate::model_exchange::DEFAULT_TOLERANCE`]).
+    pub tolerance: Option<f64>,
+    /// Model Exchange: how the controller acts (sampled by default).
+    #[serde(default)]
+    pub time_base: TimeBase,
+}
+
+/// An FMI interface as a problem file names it.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum InterfaceName {
+    Cs,
+    Me,
+}
+
+/// How a problem asks its FMU to be simulated; the FMU decides the rest
+/// ([`crate::simulate::Interface::choose`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InterfaceRequest {
+    pub interface: Option<Kind>,
+    pub solver: Method,
+    pub tolerance: Option<f64>,
+    pub time_base: TimeBase,
+}
+
+impl InterfaceRequest {
+    /// The interface for the FMU described by `md`.
+    pub fn choose(&self, md: &ModelDescription) -> Result<Interface, String> {
+        let mut options = model_exchange::Options::for_model(md, self.solver, self.tolerance)
+            .map_err(|e| format!("plant.tolerance: {e}"))?;
+        options.time_base = self.time_base;
+        let interface = Interface::choose(md, self.interface, options)?;
+        if interface == Interface::CoSimulation && self.time_base == TimeBase::Continuous {
+            return Err(
+                "plant.time_base = \"continuous\" needs Model Exchange (plant.interface = \"me\")".into(),
+            );
+        }
+        Ok(interface)
+    }
 }
 
 /// `[[scenario]]`: a plant variant, test signals, a horizon and envelopes.
@@ -368,6 +416,8 @@ pub struct Problem {
     pub variants: BTreeMap<String, Vec<StartValue>>,
     /// States left out of every linearization.
     pub frozen_states: Vec<String>,
+    /// The FMI interface and, for Model Exchange, the solver.
+    pub interface: InterfaceRequest,
     pub options: Options,
     /// The `[sweep]` section, if any.
     pub sweep: Option<Sweep>,
@@ -729,6 +779,15 @@ impl Problem {
             lti,
             variants,
             frozen_states: file.plant.frozen_states,
+            interface: InterfaceRequest {
+                interface: file.plant.interface.map(|i| match i {
+                    InterfaceName::Cs => Kind::CoSimulation,
+                    InterfaceName::Me => Kind::ModelExchange,
+                }),
+                solver: file.plant.solver.unwrap_or(Method::Tsit45),
+                tolerance: file.plant.tolerance,
+                time_base: file.plant.time_base,
+            },
             options: file.options,
             sweep,
             worst_case: file.worst_case,
