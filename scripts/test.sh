@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Runs every test of the workspace. Installs what the tests need when it is missing:
-# FMPy in .venv (conformance tests) and libclang (bindgen, for the rust-fmi importer).
+# FMPy and pythonfmu in .venv (conformance tests, a Python-exported FMU) and libclang
+# (bindgen, for the rust-fmi importer).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -13,9 +14,9 @@ if ! ldconfig -p | grep -q 'libclang\(-[0-9.]*\)\?\.so '; then
         exit 1
     fi
 fi
-if ! .venv/bin/python -c "import fmpy" 2>/dev/null; then
+if ! .venv/bin/python -c "import fmpy, pythonfmu" 2>/dev/null; then
     python3 -m venv .venv
-    .venv/bin/pip install --quiet fmpy
+    .venv/bin/pip install --quiet fmpy pythonfmu
 fi
 export FMUSYN_PYTHON="$PWD/.venv/bin/python"
 

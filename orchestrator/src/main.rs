@@ -76,6 +76,10 @@ enum Command {
         /// Model Exchange: print the solver's step, evaluation and event counts to stderr.
         #[arg(long)]
         stats: bool,
+        /// Model Exchange: also write a row just before and one just after every event,
+        /// at its time, between the communication points.
+        #[arg(long)]
+        events: bool,
     },
     /// Linear model A, B, C, D at the initial operating point, through Model Exchange.
     Linearize {
@@ -295,6 +299,7 @@ fn dispatch(command: Command) -> Result<()> {
             plot,
             log,
             stats,
+            events,
         } => simulate(
             &fmu,
             &experiment,
@@ -304,6 +309,7 @@ fn dispatch(command: Command) -> Result<()> {
                 plot: plot.as_deref(),
                 log,
                 stats,
+                events,
             },
             input.as_deref(),
             controller.as_deref(),
@@ -477,6 +483,7 @@ struct SimulateOutputs<'a> {
     plot: Option<&'a Path>,
     log: bool,
     stats: bool,
+    events: bool,
 }
 
 fn simulate(
@@ -493,6 +500,7 @@ fn simulate(
         plot,
         log,
         stats,
+        events,
     } = outputs;
     let fmu = Fmu::open(path)?;
     let md = fmu.description();
@@ -528,6 +536,7 @@ fn simulate(
         inputs: input.as_ref().map(Drive::table_inputs).unwrap_or_default(),
         controller: controller.as_ref().map(|(c, r)| (c, r.clone())),
         record: record.to_vec(),
+        record_events: events,
     };
     // Rows are written as they come, so that an FMU that ends the process, or a signal,
     // leaves every row computed before it.

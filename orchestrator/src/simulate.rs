@@ -127,6 +127,14 @@ pub fn simulate(
     }
 }
 
+/// The recorded variables at an event's time, just before or just after it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EventRow {
+    pub time: f64,
+    pub values: Vec<f64>,
+    pub texts: Vec<String>,
+}
+
 /// Called on every recorded row: its time, numeric values and texts (String columns).
 pub type OnRow<'a> = dyn FnMut(f64, &[f64], &[String]) + 'a;
 
@@ -220,6 +228,9 @@ pub struct Drive<'a> {
     pub controller: Option<(&'a Controller, Vec<Signal>)>,
     /// Variables of any causality and type recorded after the outputs.
     pub record: Vec<String>,
+    /// Model Exchange: also record a row just before and one just after every event,
+    /// at the event's time, between the communication points.
+    pub record_events: bool,
 }
 
 impl Drive<'_> {
@@ -282,6 +293,15 @@ pub trait Stepper {
     /// `terminateSimulation` of a Model Exchange event).
     fn ended_at(&self) -> Option<f64> {
         None
+    }
+    /// From now on, read `numbers` and `texts` just before and just after every event
+    /// (steppers without events ignore this).
+    fn watch_events(&mut self, numbers: &Numeric, texts: &[u32]) {
+        let _ = (numbers, texts);
+    }
+    /// The rows read at events since the last call, in time order.
+    fn take_event_rows(&mut self) -> Vec<EventRow> {
+        Vec::new()
     }
     /// A stepper that closes the loop itself (the continuous time base of Model
     /// Exchange): the controls it applies now. The caller then leaves the inputs and the
@@ -390,6 +410,9 @@ fn run_into<P: Stepper>(
         .iter()
         .map(|n| lookup(md, &fmu, n).map(|v| v.value_reference))
         .collect::<Result<Vec<u32>, _>>()?;
+    if drive.record_events {
+        inst.watch_events(&outputs, &text_vrs);
+    }
     let input_names: Vec<String> = drive.inputs.iter().map(|(n, _)| n.clone()).collect();
     if let Some(name) = input_names
         .iter()
@@ -477,6 +500,14 @@ fn run_into<P: Stepper>(
             break;
         }
         inst.do_step(grid[k + 1] - t)?;
+        for e in inst.take_event_rows() {
+            // The controller's columns hold over the step.
+            let held = &row[e.values.len()..];
+            let mut event_row = e.values;
+            event_row.extend_from_slice(held);
+            traj.push(e.time, &event_row);
+            on_row(e.time, &event_row, &e.texts);
+        }
         let next = match inst.ended_at() {
             Some(end) => {
                 last = true;

@@ -401,3 +401,82 @@ fn the_continuous_loop_follows_the_closed_form_of_a_linear_loop() {
     let y_final = *continuous.1.last().unwrap();
     assert!((y_final - 1.0).abs() < 1e-3, "integral action: y(6) = {y_final}");
 }
+
+#[test]
+fn an_fmu_without_a_default_experiment_runs_on_the_documented_defaults() {
+    let (dir, fmu) = c_fmu("lag_me", "LagME.fmu", &[]);
+    let f = fmu.to_str().unwrap();
+    let o = fmusyn(dir.path(), &["simulate", f]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && e.contains("no --stop-time given and no default experiment"),
+        "{e}"
+    );
+    let o = fmusyn(
+        dir.path(),
+        &[
+            "simulate",
+            f,
+            "--stop-time",
+            "2",
+            "--start-values",
+            "u=1",
+            "--stats",
+            "--output",
+            "lag.csv",
+        ],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("tolerance 1e-6"),
+        "the default tolerance"
+    );
+    let (names, rows) = read_cells(&dir.path().join("lag.csv"));
+    let time = column(&names, &rows, "time");
+    // The default step splits 2 s into at most 1,000 round steps: 2 ms.
+    assert_eq!(time.len(), 1001);
+    assert_eq!(time[1], 0.002);
+    let y = column(&names, &rows, "y");
+    let exact = 1.0 - (-2.0f64 / 0.5).exp();
+    assert!(
+        (y[1000] - exact).abs() < 1e-5,
+        "y(2) = {}, exact {exact}",
+        y[1000]
+    );
+}
+
+#[test]
+fn events_add_a_row_before_and_after_each_event_at_its_time() {
+    let (dir, fmu) = c_fmu("bouncing", "BouncingBall.fmu", &[]);
+    fmusyn_ok(
+        dir.path(),
+        &[
+            "simulate",
+            fmu.to_str().unwrap(),
+            "--events",
+            "--output",
+            "events.csv",
+        ],
+    );
+    let (names, rows) = read_cells(&dir.path().join("events.csv"));
+    let (time, v, bounces) = (
+        column(&names, &rows, "time"),
+        column(&names, &rows, "v"),
+        column(&names, &rows, "bounces"),
+    );
+    assert!(time.windows(2).all(|w| w[0] <= w[1]), "rows in time order");
+    let off_grid: Vec<usize> = (0..time.len())
+        .filter(|&i| ((time[i] * 100.0).round() / 100.0 - time[i]).abs() > 1e-9)
+        .collect();
+    let total = *bounces.last().unwrap() as usize;
+    assert_eq!(off_grid.len(), 2 * total, "two rows per bounce");
+    for pair in off_grid.chunks(2) {
+        let (before, after) = (pair[0], pair[1]);
+        assert_eq!(time[before], time[after]);
+        assert!(
+            v[before] < 0.0 && v[after] >= 0.0,
+            "falling before, rising (or resting) after"
+        );
+        assert_eq!(bounces[after], bounces[before] + 1.0);
+    }
+}

@@ -323,7 +323,7 @@ impl<'a> Evaluator<'a> {
         let drive = Drive {
             inputs: scenario.inputs.clone(),
             controller: Some((&controller, scenario.references.clone())),
-            record: Vec::new(),
+            ..Drive::default()
         };
         let parameters = self.parameters(kappa);
         if self.linear[s] {

@@ -28,7 +28,8 @@
 mod feedback;
 
 use crate::fmu::{FmuError, Instance, ModelDescription};
-use crate::simulate::{Drive, Stepper};
+use crate::simulate::{Drive, EventRow, Stepper};
+use crate::variables::{Numeric, read_texts};
 use diffsol::{
     BdfState, NalgebraLU, NalgebraMat, OdeBuilder, OdeEquations, OdeSolverMethod, OdeSolverState,
     OdeSolverStopReason, RkState,
@@ -173,6 +174,9 @@ pub struct Integrator<'i> {
     statistics: Statistics,
     /// Times of the events handled, in order.
     events: Vec<f64>,
+    /// What to read just before and after each event, and the rows read.
+    watch: Option<(Numeric, Vec<u32>)>,
+    event_rows: Vec<EventRow>,
 }
 
 /// The FMU as the solver's closures see it: calls that cannot return an error keep the
@@ -299,6 +303,8 @@ impl<'i> Integrator<'i> {
             step_calls,
             statistics: Statistics::default(),
             events: Vec::new(),
+            watch: None,
+            event_rows: Vec::new(),
         };
         me.settle(false)?;
         me.set_point()?;
@@ -368,11 +374,28 @@ impl<'i> Integrator<'i> {
         // first-step heuristic, not the last step size.
         self.step_size = None;
         self.set_point()?;
+        self.read_event_row()?;
         self.inst.enter_event_mode()?;
         self.settle(true)?;
         if self.ended_at.is_none() {
             self.set_point()?;
         }
+        self.read_event_row()
+    }
+
+    /// Appends the watched variables now to the event rows, if any are watched.
+    fn read_event_row(&mut self) -> Result<(), FmuError> {
+        let Some((numbers, texts)) = &self.watch else {
+            return Ok(());
+        };
+        let mut values = vec![0.0; numbers.len()];
+        numbers.read(&mut *self.inst, &mut values, self.time)?;
+        let texts = read_texts(&mut *self.inst, texts)?;
+        self.event_rows.push(EventRow {
+            time: self.time,
+            values,
+            texts,
+        });
         Ok(())
     }
 
@@ -641,6 +664,12 @@ impl Stepper for Integrator<'_> {
     }
     fn ended_at(&self) -> Option<f64> {
         self.ended_at
+    }
+    fn watch_events(&mut self, numbers: &Numeric, texts: &[u32]) {
+        self.watch = Some((numbers.clone(), texts.to_vec()));
+    }
+    fn take_event_rows(&mut self) -> Vec<EventRow> {
+        std::mem::take(&mut self.event_rows)
     }
     fn loop_controls(&self) -> Option<Vec<f64>> {
         self.feedback.as_ref().map(Feedback::controls)
