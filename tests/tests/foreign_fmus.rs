@@ -480,3 +480,35 @@ fn events_add_a_row_before_and_after_each_event_at_its_time() {
         assert_eq!(bounces[after], bounces[before] + 1.0);
     }
 }
+
+/// A design on an FMU that has Model Exchange only runs there (Tsit45, sampled loop) and
+/// lands where the same design on the exactly stepped Co-Simulation lag does.
+#[test]
+fn a_design_on_a_model_exchange_only_fmu_solves_as_on_co_simulation() {
+    let (dir, _) = c_fmu("lag_me", "LagME.fmu", &[]);
+    let problem = fmusyn_tests::LAG_PI_PROBLEM.replace("Lag.fmu", "LagME.fmu");
+    std::fs::write(dir.path().join("pi.toml"), problem).unwrap();
+    let me: serde_json::Value = serde_json::from_str(&fmusyn_ok(
+        dir.path(),
+        &["design", "pi.toml", "--out", "out", "--json"],
+    ))
+    .unwrap();
+    let (cs_dir, _) = fmusyn_tests::lag_fmu(&[]);
+    std::fs::write(cs_dir.path().join("pi.toml"), fmusyn_tests::LAG_PI_PROBLEM).unwrap();
+    let cs: serde_json::Value = serde_json::from_str(&fmusyn_ok(
+        cs_dir.path(),
+        &["design", "pi.toml", "--out", "out", "--json"],
+    ))
+    .unwrap();
+    assert_eq!(me["status"], "solved", "{me}");
+    for gain in ["ki[1,1]", "kx[1,1]"] {
+        let (a, b) = (
+            me["design"][gain].as_f64().unwrap(),
+            cs["design"][gain].as_f64().unwrap(),
+        );
+        assert!(
+            (a - b).abs() < 1e-4 * b.abs().max(1.0),
+            "{gain}: Model Exchange {a}, Co-Simulation {b}"
+        );
+    }
+}

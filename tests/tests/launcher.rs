@@ -168,6 +168,18 @@ fn me_step_response(fmu: &Fmu, channel: &str, time_base: TimeBase, step: f64) ->
     .0
 }
 
+#[test]
+fn model_exchange_runs_on_other_threads_give_the_same_bits() {
+    let fmu = Fmu::open(fmu("Launcher")).unwrap();
+    let run = |c: &str| me_step_response(&fmu, c, TimeBase::Continuous, 0.01);
+    let serial: Vec<Trajectory> = ANGLES.iter().map(|c| run(c)).collect();
+    let parallel: Vec<Trajectory> = std::thread::scope(|s| {
+        let handles: Vec<_> = ANGLES.iter().map(|c| s.spawn(move || run(c))).collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    assert_eq!(serial, parallel);
+}
+
 /// Within 2% of the step from this time on, the overshoot, and the peak of the other two
 /// angles, as fractions of the step.
 fn step_figures(t: &Trajectory, channel: &str) -> (f64, f64, Vec<f64>) {
