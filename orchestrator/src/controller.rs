@@ -45,6 +45,9 @@ pub struct ControllerFile {
     pub ck: Option<Vec<Vec<f64>>>,
     /// `dim u x (dim z + dim y)`.
     pub dk: Option<Vec<Vec<f64>>>,
+    /// The sampled loop's period, s: a whole multiple of the communication step
+    /// (default: the communication step). Between samples the control holds.
+    pub sample_period: Option<f64>,
     /// Simulation only: step amplitudes at t = 0 on regulated outputs, by name.
     #[serde(default)]
     pub reference: BTreeMap<String, f64>,
@@ -78,6 +81,8 @@ pub struct Controller {
     pub bk: DMatrix<f64>,
     pub ck: DMatrix<f64>,
     pub dk: DMatrix<f64>,
+    /// The sampled loop's period, s (`None`: every communication point).
+    pub sample_period: Option<f64>,
 }
 
 fn matrix(rows: &[Vec<f64>], nrows: usize, ncols: usize, what: &str) -> Result<DMatrix<f64>, String> {
@@ -105,6 +110,7 @@ impl Controller {
             bk: DMatrix::zeros(0, 0),
             ck: DMatrix::zeros(0, 0),
             dk: DMatrix::zeros(0, 0),
+            sample_period: None,
         }
     }
 
@@ -154,6 +160,13 @@ impl Controller {
                 );
             }
         };
+        if let Some(p) = g.sample_period
+            && !(p > 0.0 && p.is_finite())
+        {
+            return Err(format!(
+                "sample_period must be a positive number of seconds, not {p}"
+            ));
+        }
         Ok(Controller {
             controls,
             regulated,
@@ -163,6 +176,7 @@ impl Controller {
             bk,
             ck,
             dk,
+            sample_period: g.sample_period,
         })
     }
 

@@ -505,10 +505,20 @@ fn simulate(
     let fmu = Fmu::open(path)?;
     let md = fmu.description();
     let setup = experiment.setup(md, path)?;
-    let input = input
-        .map(Trajectory::read_csv)
-        .transpose()
-        .map_err(|e| anyhow!(e))?;
+    let is_text = |name: &str| {
+        md.variable(name)
+            .is_some_and(|v| v.var_type == orchestrator::fmu::VarType::String)
+    };
+    let (input, text_input) = match input {
+        Some(p) => {
+            let (numbers, texts) = Trajectory::read_csv_with_texts(p, &is_text).map_err(|e| anyhow!(e))?;
+            (
+                Some(numbers),
+                (!texts.names.is_empty()).then(|| std::sync::Arc::new(texts)),
+            )
+        }
+        None => (None, None),
+    };
     let controller = match controller {
         Some(c) => {
             let (ctrl, mut steps) = Controller::load(c).map_err(|e| anyhow!(e))?;
@@ -535,6 +545,7 @@ fn simulate(
     let drive = Drive {
         inputs: input.as_ref().map(Drive::table_inputs).unwrap_or_default(),
         controller: controller.as_ref().map(|(c, r)| (c, r.clone())),
+        text_inputs: text_input,
         record: record.to_vec(),
         record_events: events,
     };

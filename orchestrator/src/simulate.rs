@@ -5,7 +5,7 @@ use crate::controller::Controller;
 use crate::fmu::{FmuError, Instance, Kind, ModelDescription, VarType};
 use crate::model_exchange::{self, Integrator};
 use crate::signal::Signal;
-use crate::trajectory::Trajectory;
+use crate::trajectory::{TextColumns, Trajectory};
 use crate::variables::{Numeric, StartValue, apply_start_values, lookup, read_texts, real_vrs};
 use nalgebra::DVector;
 
@@ -226,6 +226,9 @@ pub struct Drive<'a> {
     pub inputs: Vec<(String, Signal)>,
     /// Closed loop: the controller and one reference signal per regulated output.
     pub controller: Option<(&'a Controller, Vec<Signal>)>,
+    /// Text signals on String inputs (columns of an input file), each holding its last
+    /// sample; they change at communication points.
+    pub text_inputs: Option<std::sync::Arc<TextColumns>>,
     /// Variables of any causality and type recorded after the outputs.
     pub record: Vec<String>,
     /// Model Exchange: also record a row just before and one just after every event,
@@ -278,6 +281,10 @@ pub trait Stepper {
         Err(self.only_real())
     }
     fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), FmuError> {
+        let _ = (vrs, values);
+        Err(self.only_real())
+    }
+    fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Result<(), FmuError> {
         let _ = (vrs, values);
         Err(self.only_real())
     }
@@ -343,6 +350,9 @@ impl Stepper for Instance {
     }
     fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), FmuError> {
         Instance::set_boolean(self, vrs, values)
+    }
+    fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Result<(), FmuError> {
+        Instance::set_string(self, vrs, values)
     }
     fn do_step(&mut self, h: f64) -> Result<(), FmuError> {
         Instance::do_step(self, h)
@@ -424,6 +434,20 @@ fn run_into<P: Stepper>(
         });
     }
     let inputs = Numeric::new(md, &fmu, &input_names, "an input driven by a signal")?;
+    let text_inputs = match &drive.text_inputs {
+        Some(table) => table
+            .names
+            .iter()
+            .map(|name| match md.variable(name) {
+                Some(v) if v.causality == "input" && v.var_type == VarType::String => Ok(v.value_reference),
+                _ => Err(FmuError::Variable {
+                    fmu: fmu.clone(),
+                    reason: format!("'{name}' is not a String input of the FMU"),
+                }),
+            })
+            .collect::<Result<Vec<u32>, _>>()?,
+        None => Vec::new(),
+    };
     let loop_vars = match &drive.controller {
         Some((c, _)) => Some((
             real_vrs(md, &fmu, &c.controls)?,
@@ -454,7 +478,14 @@ fn run_into<P: Stepper>(
     };
     let mut in_vals = vec![0.0; inputs.len()];
     // A model that asks to end early gets one last row at that time.
-    let (mut k, mut t, mut last) = (0, grid[0], grid.len() == 1);
+    let (mut k, mut t, mut last, mut ended) = (0, grid[0], grid.len() == 1, false);
+    // The controller samples every `every`-th communication point (and the last row of a
+    // run that ends early).
+    let every = match &drive.controller {
+        Some((c, _)) => sample_every(c, grid, &fmu)?,
+        None => 1,
+    };
+    let mut last_sample: Option<f64> = None;
     loop {
         inst.set_communication_point(t);
         let closed_inside = inst.loop_controls();
@@ -468,6 +499,12 @@ fn run_into<P: Stepper>(
             }
             inputs.write(inst, &in_vals, t)?;
         }
+        if let Some(table) = &drive.text_inputs
+            && !text_inputs.is_empty()
+        {
+            let values: Vec<&str> = (0..text_inputs.len()).map(|j| table.held(j, t)).collect();
+            inst.set_string(&text_inputs, &values)?;
+        }
         outputs.read(inst, &mut y_out, t)?;
         let text_row = read_texts(inst, &text_vrs)?;
         row.clear();
@@ -475,21 +512,29 @@ fn run_into<P: Stepper>(
         if let (Some((c, refs)), Some((u_vrs, z_vars, y_vars)), Some(xk)) =
             (&drive.controller, &loop_vars, &mut xk)
         {
-            z_vars.read(inst, &mut z, t)?;
-            y_vars.read(inst, &mut y, t)?;
             for (ri, signal) in r.iter_mut().zip(refs) {
                 *ri = signal.value(t);
             }
-            let errors = r.iter().zip(&z).map(|(ri, zi)| ri - zi);
-            for (vi, e) in v.iter_mut().zip(errors.chain(y.iter().copied())) {
-                *vi = e;
-            }
             match &closed_inside {
                 Some(applied) => u.copy_from_slice(applied),
-                None => {
+                // A sample: the controller state integrates (forward Euler) over the time
+                // since the last one, then reads the plant and sets the control.
+                None if k % every == 0 || ended => {
+                    if let Some(since) = last_sample {
+                        c.advance(xk, &v, t - since, &mut dxk);
+                    }
+                    z_vars.read(inst, &mut z, t)?;
+                    y_vars.read(inst, &mut y, t)?;
+                    let errors = r.iter().zip(&z).map(|(ri, zi)| ri - zi);
+                    for (vi, e) in v.iter_mut().zip(errors.chain(y.iter().copied())) {
+                        *vi = e;
+                    }
                     c.output(xk, &v, &mut u);
                     inst.set_real(u_vrs, u.as_slice())?;
+                    last_sample = Some(t);
                 }
+                // Between samples the control holds.
+                None => {}
             }
             row.extend_from_slice(u.as_slice());
             row.extend_from_slice(&r);
@@ -508,9 +553,9 @@ fn run_into<P: Stepper>(
             traj.push(e.time, &event_row);
             on_row(e.time, &event_row, &e.texts);
         }
-        let next = match inst.ended_at() {
+        t = match inst.ended_at() {
             Some(end) => {
-                last = true;
+                (last, ended) = (true, true);
                 end
             }
             None => {
@@ -519,12 +564,27 @@ fn run_into<P: Stepper>(
                 grid[k]
             }
         };
-        if let (Some((c, _)), Some(xk), None) = (&drive.controller, &mut xk, &closed_inside) {
-            c.advance(xk, &v, next - t, &mut dxk);
-        }
-        t = next;
     }
     Ok(())
+}
+
+/// How many communication steps make the controller's sample period (1 without one).
+fn sample_every(c: &Controller, grid: &[f64], fmu: &str) -> Result<usize, FmuError> {
+    let (Some(period), [t0, t1, ..]) = (c.sample_period, grid) else {
+        return Ok(1);
+    };
+    let h = t1 - t0;
+    let n = (period / h).round();
+    if n >= 1.0 && (n * h - period).abs() <= 1e-9 * period {
+        Ok(n as usize)
+    } else {
+        Err(FmuError::Variable {
+            fmu: fmu.to_owned(),
+            reason: format!(
+                "the controller's sample_period of {period} s is not a whole multiple of the communication step of {h} s"
+            ),
+        })
+    }
 }
 
 #[cfg(test)]

@@ -78,6 +78,15 @@ impl Trajectory {
 
     /// Reads a CSV file whose first column is time.
     pub fn read_csv(path: &Path) -> Result<Self, String> {
+        Self::read_csv_with_texts(path, &|_| false).map(|(traj, _)| traj)
+    }
+
+    /// Reads a CSV file whose first column is time; the columns `is_text` names hold text
+    /// (String inputs) and come apart, the others must be numbers.
+    pub fn read_csv_with_texts(
+        path: &Path,
+        is_text: &dyn Fn(&str) -> bool,
+    ) -> Result<(Self, TextColumns), String> {
         let mut reader = csv::ReaderBuilder::new()
             .trim(csv::Trim::All)
             .comment(Some(b'#'))
@@ -89,8 +98,22 @@ impl Trajectory {
         if headers.get(0) != Some("time") {
             return Err(format!("{}: the first column must be \"time\"", path.display()));
         }
-        let mut traj = Trajectory::new(headers.iter().skip(1).map(str::to_owned).collect());
-        let mut row = vec![0.0; traj.names.len()];
+        let columns: Vec<&str> = headers.iter().skip(1).collect();
+        let text: Vec<bool> = columns.iter().map(|c| is_text(c)).collect();
+        let pick = |want: bool| -> Vec<String> {
+            columns
+                .iter()
+                .zip(&text)
+                .filter(|(_, t)| **t == want)
+                .map(|(c, _)| (*c).to_owned())
+                .collect()
+        };
+        let mut traj = Trajectory::new(pick(false));
+        let mut texts = TextColumns {
+            names: pick(true),
+            ..TextColumns::default()
+        };
+        let mut row = Vec::with_capacity(traj.names.len());
         for (i, record) in reader.records().enumerate() {
             let record = record.map_err(|e| format!("{}: {e}", path.display()))?;
             let line = i + 2;
@@ -98,12 +121,12 @@ impl Trajectory {
                 s.parse::<f64>()
                     .map_err(|_| format!("{}: line {line}: {col} = \"{s}\" is not a number", path.display()))
             };
-            if record.len() != traj.names.len() + 1 {
+            if record.len() != columns.len() + 1 {
                 return Err(format!(
                     "{}: line {line}: {} fields where the header has {}",
                     path.display(),
                     record.len(),
-                    traj.names.len() + 1
+                    columns.len() + 1
                 ));
             }
             let t = parse(&record[0], "time")?;
@@ -113,15 +136,26 @@ impl Trajectory {
                     path.display()
                 ));
             }
-            for (j, v) in row.iter_mut().enumerate() {
-                *v = parse(&record[j + 1], &traj.names[j])?;
+            row.clear();
+            let mut text_row = Vec::with_capacity(texts.names.len());
+            for (j, name) in columns.iter().enumerate() {
+                if text[j] {
+                    text_row.push(record[j + 1].to_owned());
+                } else {
+                    row.push(parse(&record[j + 1], name)?);
+                }
             }
             traj.push(t, &row);
+            texts.time.push(t);
+            texts.rows.push(text_row);
         }
         if traj.is_empty() {
             return Err(format!("{}: no data rows", path.display()));
         }
-        Ok(traj)
+        if texts.names.is_empty() {
+            texts = TextColumns::default();
+        }
+        Ok((traj, texts))
     }
 
     /// Writes the CSV form, values in shortest round-trip notation.
@@ -134,6 +168,23 @@ impl Trajectory {
             write_csv_row(&mut out, self.time[i], self.row(i), &[]).map_err(err)?;
         }
         out.flush().map_err(err)
+    }
+}
+
+/// Text columns of a CSV file (String inputs), sampled at its times.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TextColumns {
+    pub names: Vec<String>,
+    pub time: Vec<f64>,
+    /// One row per time, one cell per name.
+    pub rows: Vec<Vec<String>>,
+}
+
+impl TextColumns {
+    /// Column `j` at time `t`: the last sample at or before `t` (the first before it).
+    pub fn held(&self, j: usize, t: f64) -> &str {
+        let i = self.time.partition_point(|&s| s <= t).saturating_sub(1);
+        &self.rows[i][j]
     }
 }
 

@@ -228,7 +228,7 @@ fn every_variable_type_is_an_input_an_output_and_a_start_value() {
     );
     std::fs::write(
         dir.path().join("in.csv"),
-        "time,u,n,mode,enable\n0,1,0,2,1\n0.5,1,3,3,0\n0.75,2,3,3,1\n",
+        "time,u,n,mode,enable,label\n0,1,0,2,1,aa\n0.5,1,3,3,0,b b\n0.75,2,3,3,1,b b\n",
     )
     .unwrap();
     let start = ["offset=5", "invert=true", "prefix=q", "label=zz"];
@@ -255,9 +255,10 @@ fn every_variable_type_is_an_input_an_output_and_a_start_value() {
             .unwrap()
             .clone()
     };
-    // Discrete inputs hold the last sample: mode and n change at 0.5, not before.
-    assert_eq!(at(0.4)[1..], ["2.0", "9.0", "2.0", "0.0", "q:zz"]);
-    assert_eq!(at(0.5)[1..], ["3.0", "10.0", "3.0", "0.0", "q:zz"]);
+    // Discrete inputs hold the last sample: mode, n and the String label change at 0.5,
+    // not before (the file's label replaces the start value "zz").
+    assert_eq!(at(0.4)[1..], ["2.0", "9.0", "2.0", "0.0", "q:aa"]);
+    assert_eq!(at(0.5)[1..], ["3.0", "10.0", "3.0", "0.0", "q:b b"]);
     // u is interpolated (1.2 at t = 0.6), but enable is off until 0.75.
     assert_eq!(at(0.6)[1], "3.0");
     // At 0.8: y = gain 2 * u 2 * factor(Double) 2 + n 3; positive = (y > 0) xor invert.
@@ -511,4 +512,69 @@ fn a_design_on_a_model_exchange_only_fmu_solves_as_on_co_simulation() {
             "{gain}: Model Exchange {a}, Co-Simulation {b}"
         );
     }
+}
+
+/// A sample period of five communication steps is the loop of a five times longer step,
+/// recorded on the shorter grid: the C lag steps exactly, so at the samples the two agree
+/// to rounding, and between them the control holds.
+#[test]
+fn a_sample_period_holds_the_control_over_several_communication_steps() {
+    let (dir, fmu) = fmusyn_tests::lag_fmu(&[]);
+    let controller =
+        "controls = [\"u\"]\nregulated = [\"y\"]\nmeasured = [\"y\"]\nki = [[2.0]]\nkx = [[-0.5]]\n";
+    std::fs::write(dir.path().join("fast.toml"), controller).unwrap();
+    std::fs::write(
+        dir.path().join("slow.toml"),
+        format!("{controller}sample_period = 0.05\n"),
+    )
+    .unwrap();
+    let run = |file: &str, step: &str, out: &str| {
+        fmusyn_ok(
+            dir.path(),
+            &[
+                "simulate",
+                fmu.to_str().unwrap(),
+                "--controller",
+                file,
+                "--reference",
+                "y=1",
+                "--stop-time",
+                "2",
+                "--step",
+                step,
+                "--output",
+                out,
+            ],
+        );
+        let (names, rows) = read_cells(&dir.path().join(out));
+        (column(&names, &rows, "y"), column(&names, &rows, "u"))
+    };
+    let (y_held, u_held) = run("slow.toml", "0.01", "held.csv");
+    let (y_long, u_long) = run("fast.toml", "0.05", "long.csv");
+    assert_eq!(y_held.len(), 201);
+    for (i, (y, u)) in y_long.iter().zip(&u_long).enumerate() {
+        assert!((y_held[5 * i] - y).abs() < 1e-12, "y at sample {i}");
+        assert!((u_held[5 * i] - u).abs() < 1e-12, "u at sample {i}");
+    }
+    for i in 0..200 {
+        assert_eq!(u_held[i], u_held[i - i % 5], "u holds between samples");
+    }
+    std::fs::write(
+        dir.path().join("odd.toml"),
+        format!("{controller}sample_period = 0.013\n"),
+    )
+    .unwrap();
+    let o = fmusyn(
+        dir.path(),
+        &[
+            "simulate",
+            fmu.to_str().unwrap(),
+            "--controller",
+            "odd.toml",
+            "--step",
+            "0.01",
+        ],
+    );
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && e.contains("not a whole multiple"), "{e}");
 }

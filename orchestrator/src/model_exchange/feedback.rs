@@ -52,6 +52,21 @@ impl<'d> Feedback<'d> {
         }
         let names: Vec<String> = drive.inputs.iter().map(|(n, _)| n.clone()).collect();
         let input_vars = Numeric::new(md, fmu, &names, "an input driven by a signal")?;
+        if let Some((
+            Controller {
+                sample_period: Some(p),
+                ..
+            },
+            _,
+        )) = &drive.controller
+        {
+            return Err(FmuError::Variable {
+                fmu: fmu.to_owned(),
+                reason: format!(
+                    "the controller's sample_period of {p} s is for the sampled time base, not the continuous one"
+                ),
+            });
+        }
         let controller = match &drive.controller {
             Some((c, references)) => Some(Loop {
                 controller: c,

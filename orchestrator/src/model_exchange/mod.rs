@@ -650,6 +650,14 @@ impl Stepper for Integrator<'_> {
         }
         Ok(())
     }
+    fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Result<(), FmuError> {
+        let old = self.inst.get_string(vrs)?;
+        if old.iter().zip(values).any(|(a, b)| a != b) {
+            self.saved = None;
+            self.inst.set_string(vrs, values)?;
+        }
+        Ok(())
+    }
     fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<(), FmuError> {
         self.inst.get_integer(vrs, values)
     }
