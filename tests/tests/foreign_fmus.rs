@@ -578,3 +578,32 @@ fn a_sample_period_holds_the_control_over_several_communication_steps() {
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && e.contains("not a whole multiple"), "{e}");
 }
+
+#[test]
+fn a_derivative_that_turns_nan_is_named_in_one_line_with_the_rows_kept() {
+    let (dir, fmu) = c_fmu("lag_me", "LagME.fmu", &[]);
+    // tau < 0: y grows as exp(1000 t) and overflows before t = 1.
+    let o = fmusyn(
+        dir.path(),
+        &[
+            "simulate",
+            fmu.to_str().unwrap(),
+            "--stop-time",
+            "1",
+            "--start-values",
+            "tau=-1e-3",
+            "u=1",
+            "--output",
+            "out.csv",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(1));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(e.trim_end().lines().count(), 1, "{e}");
+    assert!(
+        e.contains("'der(y)' is") && e.contains("results up to t = "),
+        "{e}"
+    );
+    let (_, rows) = read_cells(&dir.path().join("out.csv"));
+    assert!(rows.len() > 100, "the rows before the failure are kept");
+}

@@ -157,6 +157,8 @@ pub struct Integrator<'i> {
     feedback: Option<Feedback<'i>>,
     /// The FMU's continuous states.
     nx: usize,
+    /// The names of their derivatives, for messages.
+    derivative_names: Vec<String>,
     /// The FMU's continuous states at `time`, then the controller's (continuous time base).
     x: Vec<f64>,
     nominals: Vec<f64>,
@@ -186,6 +188,9 @@ struct Shared<'a, 'f> {
     feedback: Option<&'a Feedback<'f>>,
     nx: usize,
     error: RefCell<Option<FmuError>>,
+    /// The last derivative that was NaN or infinite.
+    non_finite: RefCell<Option<FmuError>>,
+    derivative_names: &'a [String],
     evaluations: std::cell::Cell<usize>,
     /// The FMU has no event indicators: the solver gets one that never changes sign.
     no_indicators: bool,
@@ -231,6 +236,22 @@ impl Shared<'_, '_> {
             set_point(inst, feedback, nx, t, x, controller)?;
             inst.get_derivatives(plant)
         });
+        // Not an error by itself (a trial step may leave the model's domain and the solver
+        // retries shorter), but the reason if the solver gives up.
+        if let Some(i) = dx[..nx].iter().position(|v| !v.is_finite())
+            && self.error.borrow().is_none()
+        {
+            *self.non_finite.borrow_mut() = Some(FmuError::NonFinite {
+                fmu: self.inst.borrow().label().to_owned(),
+                variable: self
+                    .derivative_names
+                    .get(i)
+                    .cloned()
+                    .unwrap_or_else(|| format!("derivative {}", i + 1)),
+                value: dx[i],
+                time: t,
+            });
+        }
     }
 
     /// `J v` by a forward difference along `v`.
@@ -292,6 +313,15 @@ impl<'i> Integrator<'i> {
             options,
             feedback,
             nx,
+            derivative_names: md
+                .derivatives
+                .iter()
+                .map(|&i| {
+                    md.variables
+                        .get(i)
+                        .map_or_else(|| format!("derivative {}", i + 1), |v| v.name.clone())
+                })
+                .collect(),
             x: vec![0.0; n],
             nominals: vec![1.0; n],
             indicators: md.number_of_event_indicators,
@@ -412,12 +442,13 @@ impl<'i> Integrator<'i> {
             error: RefCell::new(None),
             evaluations: std::cell::Cell::new(0),
             no_indicators: self.indicators == 0,
+            non_finite: RefCell::new(None),
+            derivative_names: &self.derivative_names,
         };
         let solver_error = |e: diffsol::error::DiffsolError, shared: &Shared, t: f64| {
-            shared
-                .error
-                .borrow_mut()
-                .take()
+            let fmu_error = shared.error.borrow_mut().take();
+            fmu_error
+                .or_else(|| shared.non_finite.borrow_mut().take())
                 .unwrap_or_else(|| FmuError::Solver {
                     fmu: shared.inst.borrow().label().to_owned(),
                     time: t,
