@@ -11,12 +11,15 @@
  *   CS_STEP          the fixed internal step of Co-Simulation (forward Euler with
  *                    events), used only if the XML declares CoSimulation
  * and the functions
- *   void model_start(Model *m);                      start values
+ *   void model_start(Model *m);                      start values (and fields below)
  *   void model_derivatives(Model *m);                set r[DER_VRS] from r[STATE_VRS]
  *   void model_indicators(Model *m, double *z);      event indicators
  *   void model_event(Model *m, int *states_changed, int *terminate,
  *                    int *next_defined, double *next_time);   one event round
- * Model has: double r[NR]; int i[NI]; int b[NB]; char s[NS][64]; double time.
+ * Model has: double r[NR]; int i[NI]; int b[NB]; char s[NS][64]; double time; and
+ *   again       set by model_event to ask for another round of the event iteration
+ *   step_event  nonzero: fmi2CompletedIntegratorStep asks for Event Mode while
+ *               model_step_event(m) is nonzero (define MODEL_STEP_EVENT to provide it)
  */
 #include <math.h>
 #include <stddef.h>
@@ -69,6 +72,7 @@ typedef struct {
     int next_defined;
     double next_time;
     int terminated;
+    int again;
 } Model;
 
 static const unsigned state_vrs[AT_LEAST_ONE(NX)] = STATE_VRS;
@@ -196,10 +200,11 @@ EXPORT fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
     Model *m = c;
     int changed = 0, terminate = 0, next_defined = 0;
     double next_time = 0;
+    m->again = 0;
     model_event(m, &changed, &terminate, &next_defined, &next_time);
     m->next_defined = next_defined;
     m->next_time = next_time;
-    info->newDiscreteStatesNeeded = 0;
+    info->newDiscreteStatesNeeded = m->again;
     info->terminateSimulation = terminate;
     info->nominalsOfContinuousStatesChanged = 0;
     info->valuesOfContinuousStatesChanged = changed;
@@ -208,9 +213,17 @@ EXPORT fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
     return fmi2OK;
 }
 EXPORT fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c) { (void)c; return fmi2OK; }
+#ifdef MODEL_STEP_EVENT
+static int model_step_event(Model *m);
+#endif
 EXPORT fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean no_prior, fmi2Boolean *enter, fmi2Boolean *terminate) {
-    (void)c; (void)no_prior;
+    (void)no_prior;
+#ifdef MODEL_STEP_EVENT
+    *enter = model_step_event(c);
+#else
+    (void)c;
     *enter = 0;
+#endif
     *terminate = 0;
     return fmi2OK;
 }
@@ -267,10 +280,16 @@ EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolea
         model_indicators(m, z);
         int fire = m->next_defined && m->time >= m->next_time - 1e-12 * fabs(m->next_time);
         for (int k = 0; k < NZ; k++) fire |= z[k] <= 0;
+#ifdef MODEL_STEP_EVENT
+        fire |= model_step_event(m);
+#endif
         if (fire) {
-            int changed = 0, terminate = 0, next_defined = 0;
+            int changed = 0, terminate = 0, next_defined = 0, rounds = 0;
             double next_time = 0;
-            model_event(m, &changed, &terminate, &next_defined, &next_time);
+            do {
+                m->again = 0;
+                model_event(m, &changed, &terminate, &next_defined, &next_time);
+            } while (m->again && ++rounds < 100);
             m->next_defined = next_defined;
             m->next_time = next_time;
             if (terminate) return fmi2Discard;

@@ -143,6 +143,46 @@ fn time_events_step_the_stair_on_both_interfaces_as_fmpy_does() {
     );
 }
 
+/// The stair's counter steps in the second round of each event iteration, so the stair
+/// tests also check that `fmi2NewDiscreteStates` is called until the FMU is settled.
+/// Built with STEP_EVENTS it has no time events: `fmi2CompletedIntegratorStep` asks for
+/// Event Mode after the integrator step that takes its state x = t past a whole number.
+#[test]
+fn step_events_from_completed_integrator_step_step_the_stair() {
+    let (dir, fmu) = c_fmu("stair", "Stair.fmu", &["STEP_EVENTS"]);
+    let halves: Vec<f64> = (1..10).map(|k| k as f64 + 0.5).collect();
+    for interface in ["me", "cs"] {
+        let name = format!("{interface}.csv");
+        let o = fmusyn(
+            dir.path(),
+            &[
+                "simulate",
+                fmu.to_str().unwrap(),
+                "--interface",
+                interface,
+                "--stats",
+                "--output",
+                &name,
+            ],
+        );
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        if interface == "me" {
+            let (_, _, events) = statistics(&o.stderr);
+            assert!((9..=10).contains(&events), "{events} step events");
+        }
+        let counter = on_grid(&dir.path().join(&name), "counter", &halves);
+        for (t, c) in halves.iter().zip(&counter) {
+            assert_eq!(*c, 1.0 + t.floor(), "{interface}: counter at t = {t}");
+        }
+    }
+    let theirs = dir.path().join("fmpy.csv");
+    fmpy_simulate(&fmu, 10.0, 0.5, &theirs, &["--fmi-type", "ModelExchange"]);
+    assert_eq!(
+        on_grid(&theirs, "counter", &halves),
+        on_grid(&dir.path().join("me.csv"), "counter", &halves)
+    );
+}
+
 #[test]
 fn terminate_simulation_ends_the_run_with_a_last_row_at_its_time() {
     let (dir, fmu) = c_fmu("stair", "Stair.fmu", &[]);
@@ -606,4 +646,36 @@ fn a_derivative_that_turns_nan_is_named_in_one_line_with_the_rows_kept() {
     );
     let (_, rows) = read_cells(&dir.path().join("out.csv"));
     assert!(rows.len() > 100, "the rows before the failure are kept");
+}
+
+#[test]
+fn a_design_that_bounds_or_reads_a_string_is_refused_by_name() {
+    let (dir, _) = c_fmu("types", "Types.fmu", &[]);
+    let problem = |regulated: &str, envelope: &str| {
+        format!(
+            "[plant]\nfmu = \"Types.fmu\"\nstart_values = {{ mode = \"Scale\", enable = true }}\n\n\
+             [controller]\ncontrols = [\"u\"]\nregulated = [\"{regulated}\"]\nmeasured = []\nki = [[0.5]]\nkx = [[]]\n\n\
+             [[scenario]]\nname = \"step\"\nstop_time = 1.0\nstep = 0.1\nreferences = {{ {regulated} = {{ kind = \"step\", amplitude = 1.0 }} }}\n\n\
+             [[scenario.envelope]]\nsignal = \"{envelope}\"\nupper = [[0.0, 2.0]]\n"
+        )
+    };
+    for (regulated, envelope, expected) in [
+        ("y", "tag", "envelope signal 'tag'"),
+        ("tag", "y", "controller: 'tag'"),
+    ] {
+        std::fs::write(dir.path().join("p.toml"), problem(regulated, envelope)).unwrap();
+        let o = fmusyn(dir.path(), &["design", "p.toml", "--out", "out"]);
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{e}");
+        assert!(e.contains(expected) && e.contains("String"), "{e}");
+        assert_eq!(e.trim_end().lines().count(), 1, "{e}");
+    }
+    // With numbers only it runs, on the FMU's Enumeration and Boolean start values.
+    std::fs::write(dir.path().join("p.toml"), problem("y", "y")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&fmusyn_ok(
+        dir.path(),
+        &["design", "p.toml", "--out", "ok", "--json"],
+    ))
+    .unwrap();
+    assert!(v["max_violation"].as_f64().is_some(), "{v}");
 }

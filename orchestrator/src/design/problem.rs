@@ -871,6 +871,39 @@ upper = [[0.0, 5.0]]
     }
 
     #[test]
+    fn start_values_of_every_type_reach_the_scenarios_as_written() {
+        let typed = OK.replace(
+            "variants = { slow = { tau = 2.0 } }",
+            "variants = { slow = { tau = 2.0, mode = \"Double\", enable = false, n = 3 } }",
+        );
+        assert_ne!(typed, OK);
+        let p = parse(&typed).unwrap();
+        let values: Vec<(&str, &str)> = p.scenarios[0]
+            .setup
+            .start_values
+            .iter()
+            .map(|v| (v.name.as_str(), v.value.as_str()))
+            .collect();
+        for pair in [("tau", "2"), ("mode", "Double"), ("enable", "false"), ("n", "3")] {
+            assert!(values.contains(&pair), "{pair:?} in {values:?}");
+        }
+        let designed = typed
+            .replace(
+                "linearized = [\"slow\"]",
+                "linearized = [\"slow\"]\ndesign = { mode = [0.0, 1.0] }",
+            )
+            .replace(
+                "start_values = { k = 1.0 }",
+                "start_values = { k = 1.0, mode = \"Double\" }",
+            );
+        let e = parse(&designed).unwrap_err();
+        assert!(
+            e.contains("plant.design.mode") && e.contains("not a number"),
+            "{e}"
+        );
+    }
+
+    #[test]
     fn frequency_constraints_are_validated_with_the_problem() {
         let extra = "\n[[abscissa]]\nbound = -0.5\nhard = true\nvariants = [\"nominal\", \"slow\"]\n\n[[hinf]]\nname = \"robust\"\nloop = \"input\"\ntransfer = \"T\"\nband = [10.0, inf]\nbound = 0.5\n";
         let p = parse(&format!("{OK}{extra}")).unwrap();

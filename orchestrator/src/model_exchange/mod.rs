@@ -590,31 +590,36 @@ where
             return Ok(done);
         }
         match reason {
-            OdeSolverStopReason::TstopReached => return Ok(done),
             OdeSolverStopReason::RootFound(t, _) => {
                 solver.state_mut_back(t)?;
                 done.end = SegmentEnd::Event;
                 return Ok(done);
             }
             OdeSolverStopReason::InternalTimestep => {
-                done.step_size = Some(solver.state().h.max(done.step_size.unwrap_or(0.0)));
-                if !step_calls {
-                    continue;
-                }
-                let state = solver.state();
-                let (t, x) = (state.t, state.y.batch_as_slice(0));
-                let mut inst = shared.inst.borrow_mut();
-                let mut dxk = vec![0.0; x.len() - shared.nx];
-                let asked = set_point(&mut inst, shared.feedback, shared.nx, t, x, &mut dxk)
-                    .and_then(|()| inst.completed_integrator_step());
-                match asked {
-                    Ok((_, true)) => done.end = SegmentEnd::Terminate,
-                    Ok((true, false)) => done.end = SegmentEnd::Event,
-                    Ok((false, false)) => continue,
-                    Err(e) => *shared.error.borrow_mut() = Some(e),
-                }
-                return Ok(done);
+                done.step_size = Some(solver.state().h.max(done.step_size.unwrap_or(0.0)))
             }
+            OdeSolverStopReason::TstopReached => {}
+        }
+        let at_stop = matches!(reason, OdeSolverStopReason::TstopReached);
+        if step_calls {
+            // Every accepted step, the one that ends on the stop time too.
+            let state = solver.state();
+            let (t, x) = (state.t, state.y.batch_as_slice(0));
+            let mut inst = shared.inst.borrow_mut();
+            let mut dxk = vec![0.0; x.len() - shared.nx];
+            let asked = set_point(&mut inst, shared.feedback, shared.nx, t, x, &mut dxk)
+                .and_then(|()| inst.completed_integrator_step());
+            match asked {
+                Ok((_, true)) => done.end = SegmentEnd::Terminate,
+                Ok((true, false)) => done.end = SegmentEnd::Event,
+                Ok((false, false)) if !at_stop => continue,
+                Ok((false, false)) => {}
+                Err(e) => *shared.error.borrow_mut() = Some(e),
+            }
+            return Ok(done);
+        }
+        if at_stop {
+            return Ok(done);
         }
     }
 }
