@@ -52,7 +52,8 @@ enum Command {
         fmu: PathBuf,
         #[command(flatten)]
         experiment: ExperimentArgs,
-        /// Input signals: CSV with a "time" column and one column per FMU input, linearly interpolated.
+        /// Input signals: CSV with a "time" column and one column per FMU input; Reals are
+        /// interpolated linearly, other types hold the last sample (Strings as text).
         #[arg(long)]
         input: Option<PathBuf>,
         /// Write the result as CSV ("time" first, quoted names).
