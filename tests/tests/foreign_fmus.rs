@@ -542,6 +542,15 @@ fn a_design_on_a_model_exchange_only_fmu_solves_as_on_co_simulation() {
     ))
     .unwrap();
     assert_eq!(me["status"], "solved", "{me}");
+    let isolated: serde_json::Value = serde_json::from_str(&fmusyn_ok(
+        dir.path(),
+        &["design", "pi.toml", "--out", "isolated", "--json", "--isolated"],
+    ))
+    .unwrap();
+    assert_eq!(
+        isolated["design"], me["design"],
+        "worker processes integrate the same bits"
+    );
     for gain in ["ki[1,1]", "kx[1,1]"] {
         let (a, b) = (
             me["design"][gain].as_f64().unwrap(),
