@@ -17,9 +17,9 @@
  *   void model_event(Model *m, int *states_changed, int *terminate,
  *                    int *next_defined, double *next_time);   one event round
  * Model has: double r[NR]; int i[NI]; int b[NB]; char s[NS][64]; double time; and
- *   again       set by model_event to ask for another round of the event iteration
- *   step_event  nonzero: fmi2CompletedIntegratorStep asks for Event Mode while
- *               model_step_event(m) is nonzero (define MODEL_STEP_EVENT to provide it)
+ *   again       set by model_event to ask for another round of the event iteration.
+ * With MODEL_STEP_EVENT defined, the model also defines int model_step_event(Model *m):
+ * fmi2CompletedIntegratorStep asks for Event Mode while it is nonzero.
  */
 #include <math.h>
 #include <stddef.h>
@@ -27,28 +27,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-typedef void *fmi2Component;
-typedef void *fmi2ComponentEnvironment;
-typedef void *fmi2FMUstate;
-typedef unsigned int fmi2ValueReference;
-typedef double fmi2Real;
-typedef int fmi2Integer;
-typedef int fmi2Boolean;
-typedef char fmi2Char;
-typedef const fmi2Char *fmi2String;
-typedef char fmi2Byte;
-typedef enum { fmi2OK, fmi2Warning, fmi2Discard, fmi2Error, fmi2Fatal, fmi2Pending } fmi2Status;
-typedef enum { fmi2ModelExchange, fmi2CoSimulation } fmi2Type;
-typedef int fmi2StatusKind;
-typedef void (*fmi2CallbackLogger)(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String,
-                                   fmi2String, ...);
-typedef struct {
-    fmi2CallbackLogger logger;
-    void *(*allocateMemory)(size_t, size_t);
-    void (*freeMemory)(void *);
-    void (*stepFinished)(fmi2ComponentEnvironment, fmi2Status);
-    fmi2ComponentEnvironment componentEnvironment;
-} fmi2CallbackFunctions;
+#include "fmi2_types.h"
+
 typedef struct {
     fmi2Boolean newDiscreteStatesNeeded;
     fmi2Boolean terminateSimulation;
@@ -58,7 +38,6 @@ typedef struct {
     fmi2Real nextEventTime;
 } fmi2EventInfo;
 
-#define EXPORT __attribute__((visibility("default")))
 #define AT_LEAST_ONE(n) ((n) > 0 ? (n) : 1)
 
 typedef struct {

@@ -60,35 +60,22 @@ fn step_response(
 fn controller_26_tracks_and_decouples_every_angle() {
     let fmu = Fmu::open(fmu("Launcher")).unwrap();
     for channel in ANGLES {
-        let t = step_response(&fmu, channel, None);
-        let j = t.index(channel).unwrap();
-        let last_outside = t
-            .time
-            .iter()
-            .zip(t.column(j))
-            .filter(|(_, z)| (z - DEG).abs() > 0.02 * DEG)
-            .map(|(t, _)| *t)
-            .fold(0.0, f64::max);
+        let (settled, overshoot, others) = step_figures(&step_response(&fmu, channel, None), channel);
         assert!(
-            last_outside < 5.0 - 0.01,
-            "{channel}: outside the 2% band until t = {last_outside}"
+            settled < 5.0 - 0.01,
+            "{channel}: outside the 2% band until t = {settled}"
         );
-        let overshoot = t.column(j).fold(f64::MIN, f64::max) / DEG - 1.0;
         let mut report = format!(
-            "{channel} step: within 2% from t = {last_outside:.2} s, overshoot {:.1}%",
+            "{channel} step: within 2% from t = {settled:.2} s, overshoot {:.1}%",
             100.0 * overshoot
         );
-        for other in ANGLES.iter().filter(|z| **z != channel) {
-            let peak = t
-                .column(t.index(other).unwrap())
-                .map(f64::abs)
-                .fold(0.0, f64::max);
+        for (other, peak) in ANGLES.iter().filter(|z| **z != channel).zip(others) {
             assert!(
-                peak < 0.02 * DEG,
+                peak < 0.02,
                 "{channel} step: |{other}| reaches {:.3}% of the step",
-                100.0 * peak / DEG
+                100.0 * peak
             );
-            report += &format!(", peak |{other}| {:.2}%", 100.0 * peak / DEG);
+            report += &format!(", peak |{other}| {:.2}%", 100.0 * peak);
         }
         eprintln!("{report}");
     }
