@@ -10,19 +10,21 @@ where designs that another one dominates (each run is a local minimax) are hollo
 
     python3 scripts/spacecraft-pareto.py [OUT_DIR]      (default out/spacecraft-pareto)
 
-Needs the release build and the FMUs: `cargo build --release && cargo run --release -p fmu-pack`.
+Needs the release build and the FMUs: `cargo build --release && cargo run --release -p fmu-pack`
+(or the binary and the FMU named by the environment variables FMUSYN and SPACECRAFT_FMU).
 """
 
 import csv
 import json
+import os
 import pathlib
 import re
 import subprocess
 import sys
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-FMUSYN = ROOT / "target/release/fmusyn"
-FMU = ROOT / "target/fmu/Spacecraft.fmu"
+FMUSYN = pathlib.Path(os.environ.get("FMUSYN", ROOT / "target/release/fmusyn"))
+FMU = pathlib.Path(os.environ.get("SPACECRAFT_FMU", ROOT / "target/fmu/Spacecraft.fmu"))
 WEIGHTS = [0.0, 0.25, 0.5, 0.75, 0.9]
 SCALE = 1e3
 
@@ -108,6 +110,8 @@ def main():
     out.mkdir(parents=True, exist_ok=True)
     template = (ROOT / "models/spacecraft/problems/case3.toml").read_text()
     template = template.replace('fmu = "../../../target/fmu/Spacecraft.fmu"', f'fmu = "{FMU}"')
+    problems = ROOT / "models/spacecraft/problems"
+    template = re.sub(r'^table = "([^"]*)"$', lambda m: f'table = "{problems / m.group(1)}"', template, flags=re.M)
     start = re.search(r"^start_values = .*$", (ROOT / "models/spacecraft/problems/case1.toml").read_text(), re.M)
     template = re.sub(r"^start_values = .*$", start.group(0), template, count=1, flags=re.M)
     points = []

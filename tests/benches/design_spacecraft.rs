@@ -5,10 +5,11 @@
 //! the FMU. Case 1
 //! (`models/spacecraft/problems/case1.toml`, the flange depth for the shortest slew) one
 //! run each on 1 and 2 worker threads: wall time, iterations, simulations and simulation
-//! time. Cases 2 and 3 (the worst case over faults) on 2 threads: wall time, rounds and
-//! the final `E_M`.
+//! time. Cases 2 and 3 (the worst case over faults) on 2 threads: wall time, rounds, the
+//! final `E_M` and the last search's evidence (local searches, and how many of them ended
+//! within 0.1% of `E_M`).
 
-use fmusyn_tests::{fmu, workspace};
+use fmusyn_tests::bundled_problem_text;
 use orchestrator::design::{Evaluator, Problem, design_worst_case, optimize_from};
 use orchestrator::fmu::Fmu;
 use spacecraft::{Data, Section, Structure, solutions, solve};
@@ -51,12 +52,7 @@ fn slew_solvers() {
 
 /// The bundled problem `case` with the FMU built for the benches, written into `dir`.
 fn case(dir: &std::path::Path, case: &str) -> Problem {
-    let text = std::fs::read_to_string(workspace().join(format!("models/spacecraft/problems/{case}.toml")))
-        .unwrap()
-        .replace(
-            "../../../target/fmu/Spacecraft.fmu",
-            fmu("Spacecraft").to_str().unwrap(),
-        );
+    let text = bundled_problem_text(&format!("models/spacecraft/problems/{case}.toml"), "Spacecraft");
     let path = dir.join(format!("{case}.toml"));
     std::fs::write(&path, text).unwrap();
     Problem::load(&path).unwrap()
@@ -94,8 +90,8 @@ fn main() {
         );
     }
     println!(
-        "{:<8} {:>10} {:>6} {:>6} {:>14} {:>10}",
-        "case", "wall (s)", "rounds", "gap", "E_M", "converged"
+        "{:<8} {:>10} {:>6} {:>8} {:>14} {:>10} {:>14}",
+        "case", "wall (s)", "rounds", "gap", "E_M", "converged", "within 0.1%"
     );
     for name in ["case2", "case3"] {
         let p = case(dir.path(), name);
@@ -104,14 +100,19 @@ fn main() {
         let t = Instant::now();
         let o = design_worst_case(&p, &copy, None, &stop, vec![], |_| {}).unwrap();
         let last = o.rounds.last().unwrap();
+        let evidence = last
+            .search
+            .as_ref()
+            .map_or("-".into(), |s| format!("{} of {}", s.within, s.starts));
         println!(
-            "{:<8} {:>10.3} {:>6} {:>6.0e} {:>14.6e} {:>10}",
+            "{:<8} {:>10.3} {:>6} {:>8.1e} {:>14.6e} {:>10} {:>14}",
             name,
             t.elapsed().as_secs_f64(),
             last.round,
             last.gap.unwrap_or(f64::NAN),
             last.e_max,
-            o.converged
+            o.converged,
+            evidence
         );
     }
 }

@@ -214,14 +214,23 @@ lower = [[0.0, -3.0]]
 "#;
 
 /// The text of the bundled problem file `relative` (from the workspace root), its FMU
-/// path `../../../target/fmu/<fmu>.fmu` pointed at the FMU the tests built.
+/// path `../../../target/fmu/<fmu>.fmu` pointed at the FMU the tests built and its tables
+/// (`table = "..."`) at the files beside it.
 pub fn bundled_problem_text(relative: &str, fmu_name: &str) -> String {
-    std::fs::read_to_string(workspace().join(relative))
+    let path = workspace().join(relative);
+    let folder = path
+        .parent()
+        .expect("a folder")
+        .to_str()
+        .expect("UTF-8 path")
+        .to_owned();
+    std::fs::read_to_string(&path)
         .expect("a bundled problem")
         .replace(
             &format!("../../../target/fmu/{fmu_name}.fmu"),
             fmu(fmu_name).to_str().expect("UTF-8 path"),
         )
+        .replace("table = \"", &format!("table = \"{folder}/"))
 }
 
 /// The bundled truss problem `models/truss/problems/<name>`, pointed at the FMU the tests

@@ -169,6 +169,53 @@ fn the_depth_limits_are_the_spline_at_the_nodes() {
 }
 
 #[test]
+fn the_fault_l1_rows_are_the_fmu_rule_on_the_spline_basis() {
+    // Each row of fault_l1.csv is spline (37) at x_k = k L/300 with its trapezoidal
+    // weight, so the budget's sum is the FMU output fault_l1 at every fault.
+    let length = spacecraft::Data::default().length;
+    for case in ["case2", "case3"] {
+        let path = workspace().join(format!("models/spacecraft/problems/{case}.toml"));
+        let p = orchestrator::design::Problem::load(&path).unwrap();
+        assert_eq!(p.fault_budgets.len(), 1, "{case}");
+        let b = &p.fault_budgets[0];
+        assert_eq!((b.rows.len(), b.upper), (301, 0.045), "{case}");
+        for (k, (row, w)) in b.rows.iter().zip(&b.weights).enumerate() {
+            let x = length * k as f64 / 300.0;
+            let end = k == 0 || k == 300;
+            assert_eq!(*w, if end { 0.05 } else { 0.1 }, "{case} row {k}");
+            for (j, &a) in row.iter().enumerate() {
+                let mut unit = [0.0; 6];
+                unit[j] = 1.0;
+                let basis = spacecraft::spline(&unit, x, length);
+                assert!(
+                    (a - basis).abs() < 1e-15,
+                    "{case} row {k}: delta{} {a} vs {basis}",
+                    j + 1
+                );
+            }
+        }
+    }
+    let p = orchestrator::design::Problem::load(&workspace().join("models/spacecraft/problems/case2.toml"))
+        .unwrap();
+    let b = &p.fault_budgets[0];
+    let dir = tempfile::tempdir().unwrap();
+    let mut rng = fastrand::Rng::with_seed(5);
+    for _ in 0..5 {
+        let delta: Vec<f64> = [0.002, 0.02, 0.04, 0.04, 0.04, 0.04]
+            .iter()
+            .map(|w| w * (2.0 * rng.f64() - 1.0))
+            .collect();
+        let starts: Vec<String> = (delta.iter().enumerate())
+            .map(|(j, v)| format!("delta{}={v}", j + 1))
+            .collect();
+        let refs: Vec<&str> = starts.iter().map(String::as_str).collect();
+        let fmu_l1 = at(&simulate(dir.path(), "0.01", &refs), "fault_l1", 0);
+        let rows = b.value(&delta);
+        assert!((rows - fmu_l1).abs() <= 1e-13 * fmu_l1, "{rows} vs {fmu_l1}");
+    }
+}
+
+#[test]
 fn bad_linear_constraints_are_one_line_errors() {
     let dir = tempfile::tempdir().unwrap();
     let text = bundled_problem_text("models/spacecraft/problems/case1.toml", "Spacecraft");
@@ -243,8 +290,7 @@ fn quick_case_2(rounds: &str) -> String {
     let mut text = bundled_problem_text("models/spacecraft/problems/case2.toml", "Spacecraft");
     for (from, to) in [
         ("rounds = 15", rounds),
-        ("starts = 2", "starts = 1"),
-        ("iterations = 30", "iterations = 8"),
+        ("iterations = 30", "iterations = 8\nstarts = 2\nsamples = 40"),
         ("max_iterations = 40", "max_iterations = 4"),
     ] {
         assert!(text.contains(from), "case2.toml has {from}");

@@ -1,11 +1,8 @@
 //! LinearConstraint inequality constraints on the design variables, `lower <= a . kappa <= upper`
 //! (`[[linear_constraint]]`, e.g. a flange depth bound at sample points of a spline). They are exact
 //! rows of the tangent program, never simulated: every iterate satisfies them, and a
-//! start that does not is first projected onto them.
+//! start that does not is first projected onto them (see [`super::feasible_set`]).
 
-use super::tangent::{constraint_matrix, tight_settings};
-use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 
@@ -131,90 +128,6 @@ pub fn resolve(specs: &[LinearConstraintSpec], names: &[&str]) -> Result<Vec<Lin
     Ok(rows)
 }
 
-/// The rows as constraints `a . h <= b` on a step `h` from `kappa`.
-pub fn halfspaces(rows: &[LinearConstraint], kappa: &[f64]) -> Vec<(Vec<f64>, f64)> {
-    let mut out = Vec::new();
-    for r in rows {
-        let at = r.value(kappa);
-        if r.upper.is_finite() {
-            out.push((r.a.clone(), r.upper - at));
-        }
-        if r.lower.is_finite() {
-            out.push((r.a.iter().map(|v| -v).collect(), at - r.lower));
-        }
-    }
-    out
-}
-
-/// The largest violation of `rows` at `kappa` and the row it belongs to.
-pub fn worst<'r>(rows: &'r [LinearConstraint], kappa: &[f64]) -> Option<(f64, &'r str)> {
-    rows.iter()
-        .map(|r| (r.violation(kappa), r.name.as_str()))
-        .max_by(|a, b| a.0.total_cmp(&b.0))
-}
-
-/// The point nearest to `kappa` (Euclidean, relative to the box widths) within `rows` and
-/// the box `[lower, upper]`.
-pub fn project(
-    rows: &[LinearConstraint],
-    lower: &[f64],
-    upper: &[f64],
-    kappa: &[f64],
-) -> Result<Vec<f64>, String> {
-    let n = kappa.len();
-    // Scaled variables y = (x - kappa) / s, s the box width (1 where unbounded).
-    let s: Vec<f64> = lower
-        .iter()
-        .zip(upper)
-        .map(|(l, u)| if (u - l).is_finite() && u > l { u - l } else { 1.0 })
-        .collect();
-    let sparse = |row: &[f64]| -> Vec<(usize, f64)> {
-        row.iter()
-            .enumerate()
-            .filter(|(_, v)| **v != 0.0)
-            .map(|(j, v)| (j, *v))
-            .collect()
-    };
-    let mut a_rows: Vec<(Vec<(usize, f64)>, f64)> = halfspaces(rows, kappa)
-        .into_iter()
-        .map(|(a, b)| {
-            let scaled: Vec<f64> = a.iter().zip(&s).map(|(a, s)| a * s).collect();
-            (sparse(&scaled), b)
-        })
-        .collect();
-    for j in 0..n {
-        if upper[j].is_finite() {
-            a_rows.push((vec![(j, 1.0)], (upper[j] - kappa[j]) / s[j]));
-        }
-        if lower[j].is_finite() {
-            a_rows.push((vec![(j, -1.0)], (kappa[j] - lower[j]) / s[j]));
-        }
-    }
-    let (a, b) = constraint_matrix(&a_rows, n);
-    let p = CscMatrix::new(n, n, (0..=n).collect(), (0..n).collect(), vec![1.0; n]);
-    let cones = [NonnegativeConeT(b.len())];
-    let mut solver = DefaultSolver::new(&p, &vec![0.0; n], &a, &b, &cones, tight_settings()?)
-        .map_err(|e| format!("projection setup: {e:?}"))?;
-    solver.solve();
-    match solver.solution.status {
-        SolverStatus::Solved | SolverStatus::AlmostSolved => {}
-        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
-            return Err("the linear constraints and the bounds leave no feasible design".into());
-        }
-        other => {
-            return Err(format!(
-                "the projection onto the linear constraints failed ({other:?})"
-            ));
-        }
-    }
-    let mut x: Vec<f64> = (0..n).map(|j| kappa[j] + s[j] * solver.solution.x[j]).collect();
-    // The interior point ends within its tolerance of the boundary: clamp to the box.
-    for j in 0..n {
-        x[j] = x[j].clamp(lower[j], upper[j]);
-    }
-    Ok(x)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -256,20 +169,5 @@ mod tests {
             let e = resolve(&spec(&format!("[[linear_constraint]]\n{body}\n")), &["a", "b"]).unwrap_err();
             assert!(e.contains(message) && e.contains("'linear_constraint 1'"), "{e}");
         }
-    }
-
-    #[test]
-    fn the_projection_is_the_nearest_feasible_point() {
-        // x + y <= 1 from (1, 1) in the box [0, 2]^2 (equal widths): (0.5, 0.5).
-        let s = spec("[[linear_constraint]]\nterms = { x = 1.0, y = 1.0 }\nupper = 1.0\n");
-        let rows = resolve(&s, &["x", "y"]).unwrap();
-        let p = project(&rows, &[0.0, 0.0], &[2.0, 2.0], &[1.0, 1.0]).unwrap();
-        assert!((p[0] - 0.5).abs() < 1e-9 && (p[1] - 0.5).abs() < 1e-9, "{p:?}");
-        assert!(worst(&rows, &p).unwrap().0 < 1e-9);
-        // x + y >= 5 cannot hold in the box.
-        let s = spec("[[linear_constraint]]\nterms = { x = 1.0, y = 1.0 }\nlower = 5.0\n");
-        let rows = resolve(&s, &["x", "y"]).unwrap();
-        let e = project(&rows, &[0.0, 0.0], &[2.0, 2.0], &[1.0, 1.0]).unwrap_err();
-        assert!(e.contains("no feasible design"), "{e}");
     }
 }

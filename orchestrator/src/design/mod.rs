@@ -8,14 +8,17 @@
 
 mod envelope;
 mod evaluate;
+mod feasible_set;
 pub mod interconnect;
 mod isolation;
+mod l1_constraint;
 mod linear_constraint;
 mod lti_constraint;
 mod lti_evaluate;
 mod models;
 mod optimizer;
 mod problem;
+mod qp;
 pub mod report;
 mod space;
 mod sweep;
@@ -24,7 +27,9 @@ mod worst_case;
 
 pub use envelope::{Violation, signal_values};
 pub use evaluate::{Evaluator, Piece, Point, Sensitivities};
+pub use feasible_set::{FeasibleSet, StepConstraints};
 pub use isolation::{Isolation, serve, serve_stdio};
+pub use l1_constraint::{L1Constraint, L1ConstraintSpec};
 pub use linear_constraint::{LinearConstraint, LinearConstraintSpec};
 pub use lti_constraint::{LtiConstraint, LtiKind};
 pub use lti_evaluate::{LtiCurve, LtiValue};

@@ -14,7 +14,7 @@
 //! the tangent program again (at most 6 times).
 
 use super::evaluate::{Evaluator, Piece, Point};
-use super::linear_constraint;
+use super::feasible_set::FeasibleSet;
 use super::problem::{Metric, Options};
 use super::tangent::{model_rows, solve};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -195,11 +195,17 @@ pub fn optimize(
     let mut delta = from.delta;
     let (mut sim_s, mut qp_s) = (0.0, 0.0);
     let timed = |acc: &mut f64, t: Instant| *acc += t.elapsed().as_secs_f64();
-    // The problem's linear constraints hold at every iterate: project a start outside them.
-    let linear = &ev.problem().linear_constraints;
+    // The problem's linear constraints and L1 budgets hold at every iterate: project a
+    // start outside them.
+    let set = FeasibleSet {
+        lower: lower.to_vec(),
+        upper: upper.to_vec(),
+        rows: ev.problem().linear_constraints.clone(),
+        budgets: ev.problem().l1_constraints.clone(),
+    };
     let mut from = from;
-    if linear_constraint::worst(linear, &from.kappa).is_some_and(|(v, _)| v > 0.0) {
-        from.kappa = linear_constraint::project(linear, lower, upper, &from.kappa)?;
+    if set.worst(&from.kappa).is_some_and(|(v, _)| v > 0.0) {
+        from.kappa = set.project(&from.kappa)?;
     }
     let t = Instant::now();
     let (mut point, mut pieces) = ev.linearize(&from.kappa)?;
@@ -261,12 +267,12 @@ pub fn optimize(
         let rows = model_rows(&pieces, point.f, point.g, o.mu, q, point.smooth);
         let lo: Vec<f64> = lower.iter().zip(&point.kappa).map(|(l, k)| l - k).collect();
         let hi: Vec<f64> = upper.iter().zip(&point.kappa).map(|(u, k)| u - k).collect();
-        let halfspaces = linear_constraint::halfspaces(linear, &point.kappa);
+        let constraints = set.step_constraints(&point.kappa, &vec![1.0; q]);
         let mut accepted = None;
         let mut vanished = false;
         for _retry in 0..6 {
             let t = Instant::now();
-            let solved = solve(&rows, delta, &metric, &lo, &hi, &halfspaces);
+            let solved = solve(&rows, delta, &metric, &lo, &hi, &constraints);
             timed(&mut qp_s, t);
             // An unsolved tangent program is treated like a failed line search.
             let Ok(tangent) = solved else {

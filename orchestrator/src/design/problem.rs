@@ -4,6 +4,7 @@
 //! errors (a signal that is not a variable of the FMU, a bound on an unknown gain) name
 //! the key, and the line where the file has a position for it.
 
+use super::l1_constraint::{L1Constraint, L1ConstraintSpec};
 use super::linear_constraint::{LinearConstraint, LinearConstraintSpec, resolve};
 use super::lti_constraint::{AbscissaSpec, LtiConstraint, NormSpec};
 use super::space::DesignSpace;
@@ -52,6 +53,9 @@ pub struct ProblemFile {
     /// Linear inequality constraints on the design (or worst-case) variables.
     #[serde(default, rename = "linear_constraint")]
     pub linear_constraints: Vec<LinearConstraintSpec>,
+    /// Weighted L1 budgets on the design (or worst-case) variables.
+    #[serde(default, rename = "l1_constraint")]
+    pub l1_constraints: Vec<L1ConstraintSpec>,
 }
 
 /// `[objective]`: a functional of one signal of one scenario, or an FMU output at a
@@ -425,6 +429,12 @@ pub struct Problem {
     pub worst_case: Option<WorstCase>,
     /// The linear constraints on the design variables, one per row.
     pub linear_constraints: Vec<LinearConstraint>,
+    /// The L1 budgets on the design variables.
+    pub l1_constraints: Vec<L1Constraint>,
+    /// The linear rows and L1 budgets over the `[worst_case]` parameters, in the order of
+    /// `worst_case.parameters`: the fault set the searches walk.
+    pub fault_rows: Vec<LinearConstraint>,
+    pub fault_budgets: Vec<L1Constraint>,
 }
 
 /// Sorts `A2` before `A10`: the name with its trailing number as a number.
@@ -761,8 +771,21 @@ impl Problem {
             .iter()
             .cloned()
             .partition(|s| !faults.is_empty() && s.only_in(&faults));
-        resolve(&fault_rows, &faults)?;
+        let fault_rows = resolve(&fault_rows, &faults)?;
         let linear_constraints = resolve(&design_rows, &names)?;
+        let budgets = (file.l1_constraints.iter().enumerate())
+            .map(|(i, spec)| spec.load(i, base))
+            .collect::<Result<Vec<_>, String>>()?;
+        let (fault_budgets, design_budgets): (Vec<_>, Vec<_>) =
+            (budgets.into_iter()).partition(|b| !faults.is_empty() && b.only_in(&faults));
+        let resolve_all = |budgets: &[super::l1_constraint::L1Rows], names: &[&str]| {
+            budgets
+                .iter()
+                .map(|b| b.resolve(names))
+                .collect::<Result<Vec<_>, String>>()
+        };
+        let fault_budgets = resolve_all(&fault_budgets, &faults)?;
+        let l1_constraints = resolve_all(&design_budgets, &names)?;
         Ok(Problem {
             path: path.to_path_buf(),
             fmu: base.join(&file.plant.fmu),
@@ -792,6 +815,9 @@ impl Problem {
             sweep,
             worst_case: file.worst_case,
             linear_constraints,
+            l1_constraints,
+            fault_rows,
+            fault_budgets,
         })
     }
 

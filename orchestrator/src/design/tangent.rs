@@ -5,16 +5,17 @@
 //! subject to  c_i + grad_i . h <= t     for every piece i
 //!             lower - kappa <= h <= upper - kappa
 //!             a_j . h <= b_j                 for every linear constraint
+//!             sum_k w_k |c_k + a_k . h| <= u  for every L1 budget (lifted)
 //! ```
 //!
 //! with `c_i = phi_i - f - mu g+` for soft pieces (objective branch of the progress
 //! function (16)) and `c_i = phi_i - g+` for hard ones (constraint branch).
 
 use super::evaluate::Piece;
+use super::feasible_set::StepConstraints;
+use super::qp::{SparseRow, constraint_matrix, tight_settings};
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{
-    DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus,
-};
+use clarabel::solver::{DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
 
 /// One row `c + grad . h` of the tangent model.
 #[derive(Clone, Debug, PartialEq)]
@@ -66,49 +67,23 @@ pub struct Tangent {
     pub multipliers: Vec<f64>,
 }
 
-/// `A x <= b` in Clarabel's form from rows of `(column, value)` entries and their bound.
-pub(super) fn constraint_matrix(rows: &[(Vec<(usize, f64)>, f64)], n: usize) -> (CscMatrix<f64>, Vec<f64>) {
-    let (mut colptr, mut rowval, mut nzval) = (vec![0usize], Vec::new(), Vec::new());
-    for col in 0..n {
-        for (i, (entries, _)) in rows.iter().enumerate() {
-            if let Some(&(_, v)) = entries.iter().find(|(c, _)| *c == col) {
-                rowval.push(i);
-                nzval.push(v);
-            }
-        }
-        colptr.push(rowval.len());
-    }
-    let b = rows.iter().map(|(_, b)| *b).collect();
-    (CscMatrix::new(rows.len(), n, colptr, rowval, nzval), b)
-}
-
-/// Clarabel's settings for the small dense QPs of the design loop: quiet, tight tolerances.
-pub(super) fn tight_settings() -> Result<DefaultSettings<f64>, String> {
-    DefaultSettingsBuilder::default()
-        .verbose(false)
-        .tol_gap_abs(1e-12)
-        .tol_gap_rel(1e-12)
-        .tol_feas(1e-12)
-        .build()
-        .map_err(|e| format!("QP settings: {e:?}"))
-}
-
 /// Solves the tangent program `min t + h^T (delta I + B) h / 2` over the rows; `metric`
 /// is `B` (row-major `q x q`, symmetric positive semidefinite; empty for none),
-/// `lower`/`upper` bound `h` (may be infinite) and every `(a, b)` of `halfspaces` is a
-/// constraint `a . h <= b`.
+/// `lower`/`upper` bound `h` (may be infinite) and `constraints` are the rows and budgets
+/// of the feasible set as constraints on `h` (see [`StepConstraints`]).
 pub fn solve(
     rows: &[Row],
     delta: f64,
     metric: &[f64],
     lower: &[f64],
     upper: &[f64],
-    halfspaces: &[(Vec<f64>, f64)],
+    constraints: &StepConstraints,
 ) -> Result<Tangent, String> {
     let q = lower.len();
-    let n = q + 1;
-    // Constraint rows: model rows, then finite bounds.
-    let mut a_rows: Vec<(Vec<(usize, f64)>, f64)> = rows
+    // Variables: t, then h, then the budgets' auxiliary variables.
+    let n = q + 1 + constraints.extra;
+    // Constraint rows: model rows, the feasible set's, then finite bounds.
+    let mut a_rows: Vec<SparseRow> = rows
         .iter()
         .map(|r| {
             let mut entries = vec![(0, -1.0)];
@@ -122,13 +97,8 @@ pub fn solve(
             (entries, -r.c)
         })
         .collect();
-    for (a, b) in halfspaces {
-        let entries = a
-            .iter()
-            .enumerate()
-            .filter(|(_, v)| **v != 0.0)
-            .map(|(j, v)| (j + 1, *v));
-        a_rows.push((entries.collect(), *b));
+    for (entries, b) in &constraints.rows {
+        a_rows.push((entries.iter().map(|&(j, v)| (j + 1, v)).collect(), *b));
     }
     for j in 0..q {
         if upper[j].is_finite() {
@@ -153,6 +123,7 @@ pub fn solve(
         }
         pcol.push(prow.len());
     }
+    pcol.resize(n + 1, prow.len());
     let p = CscMatrix::new(n, n, pcol, prow, pval);
     let mut lin = vec![0.0; n];
     lin[0] = 1.0;
@@ -170,7 +141,7 @@ pub fn solve(
         | SolverStatus::MaxIterations => {}
         other => return Err(format!("the tangent QP was not solved ({other:?})")),
     }
-    let h = solver.solution.x[1..].to_vec();
+    let h = solver.solution.x[1..=q].to_vec();
     if h.iter().any(|v| !v.is_finite()) {
         return Err(format!(
             "the tangent QP was not solved ({:?})",
@@ -186,6 +157,8 @@ pub fn solve(
 
 #[cfg(test)]
 mod tests {
+    use super::super::feasible_set::FeasibleSet;
+    use super::super::l1_constraint::L1Constraint;
     use super::*;
 
     fn rows() -> Vec<Row> {
@@ -212,7 +185,15 @@ mod tests {
         let inf = [f64::INFINITY; 2];
         let r = rows();
         let delta = 2.0;
-        let sol = solve(&r, delta, &[], &inf.map(|x: f64| -x), &inf, &[]).unwrap();
+        let sol = solve(
+            &r,
+            delta,
+            &[],
+            &inf.map(|x: f64| -x),
+            &inf,
+            &StepConstraints::default(),
+        )
+        .unwrap();
         let lam = &sol.multipliers;
         assert!((lam.iter().sum::<f64>() - 1.0).abs() < 1e-8, "{lam:?}");
         for j in 0..2 {
@@ -235,7 +216,7 @@ mod tests {
             c: 0.0,
             grad: vec![-1.0],
         }];
-        let sol = solve(&r, 1e-3, &[], &[-0.2], &[0.25], &[]).unwrap();
+        let sol = solve(&r, 1e-3, &[], &[-0.2], &[0.25], &StepConstraints::default()).unwrap();
         assert!((sol.h[0] - 0.25).abs() < 1e-7, "{:?}", sol.h);
     }
 
@@ -247,12 +228,44 @@ mod tests {
             grad: vec![-1.0, -1.0],
         }];
         let inf = [f64::INFINITY; 2];
-        let cut = [(vec![1.0, 2.0], 0.1)];
+        let cut = StepConstraints {
+            rows: vec![(vec![(0, 1.0), (1, 2.0)], 0.1)],
+            extra: 0,
+        };
         let sol = solve(&r, 1e-2, &[], &[-1.0, -1.0], &inf, &cut).unwrap();
         let on_cut = sol.h[0] + 2.0 * sol.h[1];
         assert!((on_cut - 0.1).abs() < 1e-7, "{:?}", sol.h);
-        let free = solve(&r, 1e-2, &[], &[-1.0, -1.0], &inf, &[]).unwrap();
+        let free = solve(&r, 1e-2, &[], &[-1.0, -1.0], &inf, &StepConstraints::default()).unwrap();
         assert!(free.h[0] + 2.0 * free.h[1] > 0.2, "{:?}", free.h);
+    }
+
+    #[test]
+    fn an_l1_budget_limits_the_step_exactly() {
+        // Descent along 2x + y from (0.1, 0) with |x| + |y| <= 0.5: the step ends on the
+        // vertex x = 0.5, y = 0 of the budget, not short of its kink.
+        let set = FeasibleSet {
+            lower: vec![-1.0; 2],
+            upper: vec![1.0; 2],
+            rows: vec![],
+            budgets: vec![L1Constraint {
+                name: "budget".into(),
+                rows: vec![vec![1.0, 0.0], vec![0.0, 1.0]],
+                weights: vec![1.0, 1.0],
+                upper: 0.5,
+            }],
+        };
+        let r = vec![Row {
+            c: 0.0,
+            grad: vec![-2.0, -1.0],
+        }];
+        let inf = [f64::INFINITY; 2];
+        let c = set.step_constraints(&[0.1, 0.0], &[1.0, 1.0]);
+        let sol = solve(&r, 1e-4, &[], &inf.map(|x: f64| -x), &inf, &c).unwrap();
+        assert!(
+            (sol.h[0] - 0.4).abs() < 1e-7 && sol.h[1].abs() < 1e-7,
+            "{:?}",
+            sol.h
+        );
     }
 
     #[test]
