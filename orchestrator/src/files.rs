@@ -73,6 +73,14 @@ pub fn read_text(path: &Path) -> Result<String, String> {
         .map_err(|_| format!("{}: not UTF-8 text", path.display()))
 }
 
+/// Creates the folder `path` is to be written into, if it is missing (as `mkdir -p`).
+pub fn create_parent(path: &Path) -> std::io::Result<()> {
+    match path.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() => std::fs::create_dir_all(dir),
+        _ => Ok(()),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

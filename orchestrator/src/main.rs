@@ -32,7 +32,8 @@ use std::process::ExitCode;
 #[command(
     name = "fmusyn",
     version,
-    about = "Simulate, linearize and design controllers for FMI 2.0 FMUs"
+    about = "Simulate, linearize and design controllers for FMI 2.0 FMUs",
+    after_help = "Start with docs/tutorial.md; README.md maps every page of docs/."
 )]
 struct Cli {
     #[command(subcommand)]
@@ -42,11 +43,17 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Model name, capabilities, variables by causality and the default experiment.
+    #[command(
+        after_help = "Read next: docs/tutorial.md (your own FMU, step by step), docs/any-fmu.md (variable types, Model Exchange, events)"
+    )]
     Info {
         /// FMI 2.0 FMU file.
         fmu: PathBuf,
     },
     /// Simulation, open loop or in closed loop with --controller.
+    #[command(
+        after_help = "Read next: docs/cli.md (every option, the CSV columns), docs/any-fmu.md (Model Exchange solvers, events)"
+    )]
     Simulate {
         /// FMI 2.0 FMU file (Co-Simulation or Model Exchange).
         fmu: PathBuf,
@@ -83,6 +90,9 @@ enum Command {
         events: bool,
     },
     /// Linear model A, B, C, D at the initial operating point, through Model Exchange.
+    #[command(
+        after_help = "Read next: docs/cli.md, docs/frequency-domain.md (constraints on linearized loops)"
+    )]
     Linearize {
         /// FMI 2.0 Model Exchange FMU file.
         fmu: PathBuf,
@@ -94,6 +104,9 @@ enum Command {
         json: bool,
     },
     /// Nonsmooth multi-scenario design of the controller gains and FMU parameters (problem file in TOML).
+    #[command(
+        after_help = "Read next: docs/tutorial.md (a first design), docs/problem-file.md (every table and key), docs/cli.md (the output files)"
+    )]
     Design {
         /// Problem file.
         problem: PathBuf,
@@ -118,6 +131,9 @@ enum Command {
     },
     /// Designs over the grid of constraint bounds in the problem's [sweep], from several
     /// starts per cell; a table and a plot of the best objective per cell.
+    #[command(
+        after_help = "Read next: docs/truss.md (the [sweep] section and a sweep of the truss weight), docs/cli.md"
+    )]
     Sweep {
         /// Problem file with a [sweep] section.
         problem: PathBuf,
@@ -131,6 +147,7 @@ enum Command {
         resume: bool,
     },
     /// Re-evaluate a design from scratch and print every constraint.
+    #[command(after_help = "Read next: docs/cli.md (design, check and sweep), docs/problem-file.md")]
     Check {
         /// Problem file.
         problem: PathBuf,
@@ -150,6 +167,7 @@ enum Command {
     #[command(hide = true)]
     Worker,
     /// Plot columns of result CSV files, one panel per file, into an SVG.
+    #[command(after_help = "Read next: docs/cli.md")]
     Plot {
         /// CSV files written by `fmusyn simulate`.
         #[arg(required = true)]
@@ -674,5 +692,6 @@ fn plot_files(files: &[PathBuf], output: &Path, columns: &[String], scale: f64, 
             panel(&traj, &cols, scale, &title, y_label).with_context(|| f.display().to_string())
         })
         .collect::<Result<Vec<_>>>()?;
+    orchestrator::files::create_parent(output).map_err(|e| anyhow!("{}: {e}", output.display()))?;
     write_svg(output, &panels, "time (s)").map_err(|e| anyhow!(e))
 }

@@ -78,17 +78,24 @@ pub fn write_svg(path: &Path, panels: &[Panel], x_label: &str) -> Result<(), Str
             .draw()
             .map_err(|e| err(&e))?;
         for (i, (name, pts)) in panel.lines.iter().enumerate() {
-            // Envelope bounds in grey, signals in colour.
-            let color = if matches!(name.as_str(), "upper" | "lower") {
-                RGBColor(110, 110, 110)
-            } else {
-                COLORS[i % COLORS.len()]
+            // Envelope bounds dashed, the upper one dark red and the lower one dark green;
+            // signals solid, in colour.
+            let bound = match name.as_str() {
+                "upper" => Some(RGBColor(140, 20, 20)),
+                "lower" => Some(RGBColor(20, 110, 40)),
+                _ => None,
             };
-            chart
-                .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(2)))
-                .map_err(|e| err(&e))?
-                .label(name)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
+            let color = bound.unwrap_or(COLORS[i % COLORS.len()]);
+            let style = color.stroke_width(2);
+            let drawn = match bound {
+                Some(_) => chart.draw_series(DashedLineSeries::new(pts.iter().copied(), 8, 5, style)),
+                None => chart.draw_series(LineSeries::new(pts.iter().copied(), style)),
+            };
+            let dashed = bound.is_some();
+            drawn.map_err(|e| err(&e))?.label(name).legend(move |(x, y)| {
+                let gap = if dashed { 7 } else { 18 };
+                PathElement::new(vec![(x, y), (x + gap, y)], style)
+            });
         }
         draw_legend(&mut chart, SeriesLabelPosition::UpperLeft).map_err(|e| err(&e))?;
     }

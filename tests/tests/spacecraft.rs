@@ -98,7 +98,7 @@ fn fmpy_gets_fmusyns_numbers_in_both_interfaces() {
 fn deeper_flanges_tolerate_a_fault_much_better_for_a_little_slew_time() {
     // Fig. 3 of the seed: uniform depths 2.5 to 9 cm, a uniform depth error of -0.4 cm.
     // Reading (b) of the cross section behaves as the seed describes; the default (a)
-    // changes the maneuver time by 100% over the range (the README has both).
+    // changes the maneuver time by 100% over the range (docs/spacecraft.md has both).
     let dir = tempfile::tempdir().unwrap();
     let run = |section: &str, depth_cm: f64| {
         let xi1 = format!("xi1={}", depth_cm / 200.0);

@@ -60,6 +60,17 @@ fn the_search_finds_the_worst_fault_of_a_closed_form_fault_set() {
     let e_max = last["e_max"].as_f64().unwrap();
     assert!((e_max - 13.69).abs() < 1e-6, "{e_max}");
     assert_eq!(wc["converged"], true, "{wc}");
+    // The report shows the rounds, one table row each after the header.
+    let html = std::fs::read_to_string(dir.path().join("out/report.html")).unwrap();
+    let section = html
+        .split("<h2>Worst case over faults</h2>")
+        .nth(1)
+        .expect("a worst-case section");
+    let table = section.split("</table>").next().unwrap();
+    assert_eq!(table.matches("<tr>").count(), rounds.len() + 1, "{table}");
+    // The last design is the best one here: the lowest E_M of every round.
+    assert_eq!(wc["best_round"], last["round"], "{wc}");
+    assert_eq!(wc["best_e_max"].as_f64().unwrap(), e_max);
     for r in rounds {
         let f = numbers(&r["worst"]);
         let expected = [-1.0, 0.5, 0.0];

@@ -453,8 +453,11 @@ fn worst_case(a: &DesignArgs, problem: &Problem, fmu: &Fmu, fmu_sha256: &str) ->
                 if !quiet {
                     let em = r.e_min.map_or("-".into(), |v| format!("{v:.6e}"));
                     let gap = r.gap.map_or("-".into(), |v| format!("{v:.3e}"));
+                    let agree = (r.search.as_ref()).map_or(String::new(), |s| {
+                        format!(", {} of {} searches agree", s.within, s.starts)
+                    });
                     outln!(
-                        "round {}: E_m {em}  E_M {:.6e}  E_d {gap}  ({:.1} s)",
+                        "round {}: E_m {em}  E_M {:.6e}  E_d {gap}  ({:.1} s{agree})",
                         r.round,
                         r.e_max,
                         started.elapsed().as_secs_f64()
@@ -476,9 +479,11 @@ fn worst_case(a: &DesignArgs, problem: &Problem, fmu: &Fmu, fmu_sha256: &str) ->
         .zip(&last.worst)
         .map(|(n, v)| ((*n).clone(), json!(v)))
         .collect();
+    let best = done.best_round();
     result["worst_case"] = json!({
         "rounds": done.rounds, "parameters": names, "worst": worst, "gap": last.gap,
         "fault_index": last.e_max, "converged": done.converged, "faults_designed_against": done.faults,
+        "best_round": best.round, "best_e_max": best.e_max,
     });
     let history: Vec<(Stage, Record)> = done
         .outcome
@@ -505,6 +510,14 @@ fn worst_case(a: &DesignArgs, problem: &Problem, fmu: &Fmu, fmu_sha256: &str) ->
             started.elapsed().as_secs_f64(),
             a.out.display()
         );
+        if best.round != last.round {
+            outln!(
+                "note: round {}'s design has a lower E_M, {:.6e} (worst_case.rounds[{}] in result.json)",
+                best.round,
+                best.e_max,
+                best.round
+            );
+        }
     }
     if stop.load(std::sync::atomic::Ordering::Relaxed) {
         eprintln!(

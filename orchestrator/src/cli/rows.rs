@@ -28,7 +28,10 @@ pub fn open(path: Option<&Path>, names: &[String]) -> Result<Rows> {
         None => anyhow!("stdout: {e}"),
     };
     let target: Box<dyn Write + Send> = match path {
-        Some(p) => Box::new(std::fs::File::create(p).map_err(err)?),
+        Some(p) => {
+            orchestrator::files::create_parent(p).map_err(err)?;
+            Box::new(std::fs::File::create(p).map_err(err)?)
+        }
         None => Box::new(output::Stdout),
     };
     let mut w = BufWriter::new(target);

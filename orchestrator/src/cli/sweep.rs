@@ -463,7 +463,8 @@ fn write_report(
         &series,
     )
     .map_err(|e| anyhow!(e))?;
-    Ok(())
+    let title = format!("{}: sweep of {objective}", base.path.display());
+    orchestrator::design::html::write_sweep_report(a.out, &title, &csv).map_err(|e| anyhow!(e))
 }
 
 #[cfg(test)]

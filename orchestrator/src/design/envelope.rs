@@ -112,6 +112,7 @@ mod tests {
             upper: vec![(0.0, 1.0)],
             lower: vec![(1.0, 0.5)],
             scale: 1.0,
+            unit: None,
         }
     }
 

@@ -9,6 +9,7 @@
 mod envelope;
 mod evaluate;
 mod feasible_set;
+pub mod html;
 pub mod interconnect;
 mod isolation;
 mod l1_constraint;

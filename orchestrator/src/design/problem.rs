@@ -248,6 +248,8 @@ pub struct EnvelopeSpec {
     /// Multiplies every bound value (e.g. 0.0174533 to write bounds in degrees).
     #[serde(default = "one")]
     pub scale: f64,
+    /// The unit of the bound values, for plot labels (default: `deg` for the scale pi/180).
+    pub unit: Option<String>,
     /// `[[t0, v0], [t1, v1], ...]`: bound `v_i` on `[t_i, t_i+1)`, none before `t0`.
     #[serde(default)]
     pub upper: Vec<[f64; 2]>,
@@ -367,6 +369,8 @@ pub struct Envelope {
     pub lower: Vec<(f64, f64)>,
     /// The file's unit of the bound values (plots show the signal divided by it).
     pub scale: f64,
+    /// The name of that unit, if known.
+    pub unit: Option<String>,
 }
 
 fn piecewise(points: &[(f64, f64)], t: f64, none: f64) -> f64 {
@@ -632,6 +636,10 @@ impl Problem {
                     upper: scaled(&e.upper, "upper")?,
                     lower: scaled(&e.lower, "lower")?,
                     scale: e.scale,
+                    unit: e.unit.clone().or_else(|| {
+                        let degree = std::f64::consts::PI / 180.0;
+                        ((e.scale - degree).abs() <= 1e-9 * degree).then(|| "deg".to_owned())
+                    }),
                 };
                 if env.upper.is_empty() && env.lower.is_empty() {
                     return Err(format!(

@@ -1,6 +1,7 @@
 //! What a design run leaves behind: `result.json`, `history.csv`, one SVG per scenario
-//! (every constrained signal with its envelope, initial and final responses) and
-//! `convergence.svg`; and the constraint table of `fmusyn check`.
+//! (every constrained signal with its envelope, initial and final responses),
+//! `convergence.svg` and `report.html` (see [`super::html`]); and the constraint table of
+//! `fmusyn check`.
 
 use super::envelope::signal_values;
 use super::evaluate::Point;
@@ -168,6 +169,17 @@ fn bound_line(points: &[(f64, f64)], t_end: f64, scale: f64) -> Vec<(f64, f64)> 
     line
 }
 
+/// The vertical axis of an envelope's plot: the signal's name and the bounds' unit
+/// (`theta (deg)`), or the signal over the bounds' scale where the unit has no name.
+fn axis_label(env: &Envelope) -> String {
+    let signal = env.name.split_once('/').map_or(env.name.as_str(), |(_, s)| s);
+    match &env.unit {
+        Some(unit) => format!("{signal} ({unit})"),
+        None if env.scale == 1.0 => signal.to_owned(),
+        None => format!("{signal} / {}", env.scale),
+    }
+}
+
 fn envelope_panel(
     env: &Envelope,
     initial: &crate::trajectory::Trajectory,
@@ -191,14 +203,9 @@ fn envelope_panel(
             lines.push((name.to_owned(), l));
         }
     }
-    let unit = if env.scale == 1.0 {
-        String::new()
-    } else {
-        format!("signal / {:.6} (the unit of the bounds)", env.scale)
-    };
     Ok(Panel {
         title: format!("{} ({})", env.name, if env.hard { "hard" } else { "soft" }),
-        y_label: unit,
+        y_label: axis_label(env),
         lines,
     })
 }
@@ -306,8 +313,8 @@ fn write_curves(dir: &Path, curves: &[CurvePair], files: &[Option<String>]) -> R
     Ok(())
 }
 
-/// Writes `result.json`, `history.csv`, `scenario_<name>.svg`, `convergence.svg` and the
-/// frequency-domain plots.
+/// Writes `result.json`, `history.csv`, `scenario_<name>.svg`, `convergence.svg`, the
+/// frequency-domain plots and `report.html`, which shows them all.
 pub fn write_all(
     dir: &Path,
     problem: &Problem,
@@ -361,7 +368,17 @@ pub fn write_all(
         lines,
     };
     write_svg(&dir.join("convergence.svg"), &[conv], "iteration (all stages)")?;
-    write_curves(dir, curves, &files.curves)
+    write_curves(dir, curves, &files.curves)?;
+    let plots: Vec<String> = (files.scenarios.iter().cloned())
+        .chain(["scenarios.svg".to_owned()])
+        .chain(files.curves.iter().flatten().cloned())
+        .chain(["convergence.svg".to_owned()])
+        .collect();
+    let title = problem.path.file_name().map_or_else(
+        || problem.path.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    );
+    super::html::write_design_report(dir, &title, result, &plots)
 }
 
 /// The plot files a report of `problem` names after the problem's own names, unique in

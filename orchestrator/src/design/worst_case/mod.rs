@@ -143,6 +143,17 @@ pub struct WorstCaseOutcome {
     pub converged: bool,
 }
 
+impl WorstCaseOutcome {
+    /// The round whose design has the lowest `E_M` (the first of equals): the best
+    /// minimax design found, which need not be the last, since each round designs
+    /// against the known faults only.
+    pub fn best_round(&self) -> &Round {
+        (self.rounds.iter())
+            .reduce(|best, r| if r.e_max < best.e_max { r } else { best })
+            .expect("a round")
+    }
+}
+
 /// Runs one design of `p` from `start`.
 fn run(
     p: &Problem,
