@@ -27,3 +27,4 @@ echo "wrote $out/step_theta.csv, $out/step_psi.csv, $out/step_phi.csv and $out/s
 
 "$fmusyn" design models/launcher/problems/tracking.toml --out out/launcher-design
 "$fmusyn" check models/launcher/problems/tracking.toml --design out/launcher-design/result.json
+echo "the design's report: out/launcher-design/report.html (open it in a browser)"
