@@ -139,3 +139,18 @@ fn a_bad_budget_table_is_a_one_line_error_naming_the_files() {
         );
     }
 }
+
+#[test]
+fn the_search_gives_the_same_bits_serial_parallel_and_isolated() {
+    let (dir, _fmu) = c_fmu("fault_trap", "FaultTrap.fmu", &[]);
+    std::fs::write(dir.path().join("trap.toml"), TRAP).unwrap();
+    let run = |out: &str, extra: &[&str]| {
+        let mut args = vec!["design", "trap.toml", "--out", out, "--quiet"];
+        args.extend(extra);
+        fmusyn_ok(dir.path(), &args);
+        json(&dir.path().join(out).join("result.json"))["worst_case"]["rounds"].clone()
+    };
+    let parallel = run("parallel", &[]);
+    assert_eq!(run("serial", &["--threads", "1"]), parallel);
+    assert_eq!(run("isolated", &["--isolated"]), parallel);
+}

@@ -5,6 +5,8 @@
 //! flight. English units (ft, lbf, slug), angles in radians in the state and in degrees in
 //! the tables and controls. No FMI, no I/O.
 
+#![forbid(unsafe_code)]
+
 mod dynamics;
 mod tables;
 mod trim;

@@ -32,6 +32,8 @@
 //! The model knows nothing of FMI: [`derivatives`] and [`jacobian`] are plain functions of
 //! the state, the input and [`Params`].
 
+#![forbid(unsafe_code)]
+
 /// Number of continuous states.
 pub const NX: usize = 8;
 /// Number of control inputs.

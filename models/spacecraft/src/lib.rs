@@ -4,6 +4,8 @@
 //! performance degradation of that slew on a structure with a manufacturing fault. SI
 //! units. No FMI, no I/O.
 
+#![forbid(unsafe_code)]
+
 mod degradation;
 mod slew;
 mod structure;

@@ -19,6 +19,8 @@
 //! material come from `data/draper_i_truss.json` (provenance in its `about` text), embedded
 //! at compile time. No FMI, no I/O.
 
+#![forbid(unsafe_code)]
+
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use serde::Deserialize;
 use std::collections::BTreeMap;
