@@ -142,12 +142,10 @@ fn constraints(result: &Value) -> String {
                     "soft"
                 }
             );
-            let name = match c["variant"].as_str() {
-                Some(v) => format!("{} [{v}]", c["name"].as_str().unwrap_or("")),
-                None => c["name"].as_str().unwrap_or("").to_owned(),
-            };
+            // A frequency-domain row's name carries its variant already: `stability [nominal]`.
+            let name = c["name"].as_str().unwrap_or("");
             vec![
-                (escape(&name), ""),
+                (escape(name), ""),
                 (escape(&kind), ""),
                 (number(&c["value"]), class),
                 (number(&c["worst_time"]), ""),
