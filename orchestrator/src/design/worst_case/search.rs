@@ -39,7 +39,8 @@ pub struct Evidence {
     pub starts: usize,
     /// Of those, how many ended within 0.1% of the worst value found.
     pub within: usize,
-    /// Candidates and local searches the FMU refused (skipped).
+    /// Candidates and local searches the FMU refused or that ended outside the limits
+    /// (skipped).
     pub failed: usize,
 }
 
