@@ -81,6 +81,31 @@ pub fn create_parent(path: &Path) -> std::io::Result<()> {
     }
 }
 
+/// Writes a file so that a reader never sees it half written: temporary file, fsync, rename.
+///
+/// The temporary file has a name of its own (two writers never share it), and the folder
+/// is synced after the rename, so that a kill at any moment leaves the old file or the
+/// new one, whole.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), String> {
+    use std::io::Write;
+    let err = |e: std::io::Error| format!("{}: {e}", path.display());
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".partial-")
+        .tempfile_in(dir)
+        .map_err(err)?;
+    tmp.write_all(bytes).map_err(err)?;
+    tmp.as_file().sync_all().map_err(err)?;
+    tmp.persist(path).map_err(|e| err(e.error))?;
+    if let Ok(d) = std::fs::File::open(dir) {
+        let _ = d.sync_all();
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

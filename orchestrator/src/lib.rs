@@ -11,6 +11,7 @@
 
 pub mod controller;
 pub mod design;
+pub mod drive;
 pub mod files;
 pub mod fmu;
 pub mod linearize;
@@ -21,5 +22,6 @@ pub mod plot;
 pub mod signal;
 pub mod simulate;
 pub mod statespace;
+pub mod stepper;
 pub mod trajectory;
 pub mod variables;

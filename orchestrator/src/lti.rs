@@ -8,7 +8,7 @@
 
 use crate::fmu::{FmuError, ModelDescription};
 use crate::linearize::Linearization;
-use crate::simulate::Stepper;
+use crate::stepper::Stepper;
 use nalgebra::{DMatrix, DVector};
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};

@@ -2,11 +2,12 @@
 //! with a structured [`Controller`].
 
 use crate::controller::Controller;
+use crate::drive::Drive;
 use crate::fmu::{FmuError, Instance, Kind, ModelDescription, VarType};
 use crate::model_exchange::{self, Integrator};
-use crate::signal::Signal;
-use crate::trajectory::{TextColumns, Trajectory};
-use crate::variables::{Numeric, StartValue, apply_start_values, lookup, read_texts, real_vrs};
+use crate::stepper::{Numeric, Stepper, read_texts};
+use crate::trajectory::Trajectory;
+use crate::variables::{StartValue, apply_start_values, lookup, real_vrs};
 use nalgebra::DVector;
 
 /// Time grid and initialization of one simulation.
@@ -127,14 +128,6 @@ pub fn simulate(
     }
 }
 
-/// The recorded variables at an event's time, just before or just after it.
-#[derive(Clone, Debug, PartialEq)]
-pub struct EventRow {
-    pub time: f64,
-    pub values: Vec<f64>,
-    pub texts: Vec<String>,
-}
-
 /// Called on every recorded row: its time, numeric values and texts (String columns).
 pub type OnRow<'a> = dyn FnMut(f64, &[f64], &[String]) + 'a;
 
@@ -215,151 +208,6 @@ pub fn text_column_names(md: &ModelDescription, drive: &Drive) -> Vec<String> {
         .into_iter()
         .filter(|n| is_text(md, n))
         .collect()
-}
-
-/// What drives the FMU inputs, and what is recorded besides the outputs.
-#[derive(Default)]
-pub struct Drive<'a> {
-    /// Signals on FMU inputs (disturbances, open-loop commands), by input name. An
-    /// Integer, Enumeration or Boolean input holds a table's last sample (it is not
-    /// interpolated) and takes whole numbers (Booleans: nonzero is true).
-    pub inputs: Vec<(String, Signal)>,
-    /// Closed loop: the controller and one reference signal per regulated output.
-    pub controller: Option<(&'a Controller, Vec<Signal>)>,
-    /// Text signals on String inputs (columns of an input file), each holding its last
-    /// sample; they change at communication points.
-    pub text_inputs: Option<std::sync::Arc<TextColumns>>,
-    /// Variables of any causality and type recorded after the outputs.
-    pub record: Vec<String>,
-    /// Model Exchange: also record a row just before and one just after every event,
-    /// at the event's time, between the communication points.
-    pub record_events: bool,
-}
-
-impl Drive<'_> {
-    /// Input signals from the columns of a trajectory (e.g. a CSV file).
-    pub fn table_inputs(table: &Trajectory) -> Vec<(String, Signal)> {
-        let data = std::sync::Arc::new(table.clone());
-        (0..table.names.len())
-            .map(|column| {
-                (
-                    table.names[column].clone(),
-                    Signal::Table {
-                        data: data.clone(),
-                        column,
-                    },
-                )
-            })
-            .collect()
-    }
-}
-
-/// What the simulation loop steps: an FMU instance, or a linear model of one
-/// ([`crate::lti::LtiPlant`]) addressed by the same value references.
-pub trait Stepper {
-    /// Name for messages.
-    fn label(&self) -> &str;
-    /// The time of the next step.
-    fn set_communication_point(&mut self, t: f64);
-    fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), FmuError>;
-    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmuError>;
-    /// Integers and Enumerations.
-    fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<(), FmuError> {
-        let _ = (vrs, values);
-        Err(self.only_real())
-    }
-    fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<(), FmuError> {
-        let _ = (vrs, values);
-        Err(self.only_real())
-    }
-    fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>, FmuError> {
-        let _ = vrs;
-        Err(self.only_real())
-    }
-    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), FmuError> {
-        let _ = (vrs, values);
-        Err(self.only_real())
-    }
-    fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), FmuError> {
-        let _ = (vrs, values);
-        Err(self.only_real())
-    }
-    fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Result<(), FmuError> {
-        let _ = (vrs, values);
-        Err(self.only_real())
-    }
-    /// The error of a stepper that has Real variables only (a linear model).
-    fn only_real(&self) -> FmuError {
-        FmuError::Variable {
-            fmu: self.label().to_owned(),
-            reason: "a linear model has Real variables only".into(),
-        }
-    }
-    fn do_step(&mut self, h: f64) -> Result<(), FmuError>;
-    /// The time at which the model asked to end the simulation, if it did (the
-    /// `terminateSimulation` of a Model Exchange event).
-    fn ended_at(&self) -> Option<f64> {
-        None
-    }
-    /// From now on, read `numbers` and `texts` just before and just after every event
-    /// (steppers without events ignore this).
-    fn watch_events(&mut self, numbers: &Numeric, texts: &[u32]) {
-        let _ = (numbers, texts);
-    }
-    /// The rows read at events since the last call, in time order.
-    fn take_event_rows(&mut self) -> Vec<EventRow> {
-        Vec::new()
-    }
-    /// A stepper that closes the loop itself (the continuous time base of Model
-    /// Exchange): the controls it applies now. The caller then leaves the inputs and the
-    /// controller to it and only records.
-    fn loop_controls(&self) -> Option<Vec<f64>> {
-        None
-    }
-    /// Ends a finished simulation (`fmi2Terminate`, where the FMU may write files or
-    /// release resources).
-    fn terminate(&mut self) -> Result<(), FmuError> {
-        Ok(())
-    }
-}
-
-impl Stepper for Instance {
-    fn label(&self) -> &str {
-        Instance::label(self)
-    }
-    fn set_communication_point(&mut self, t: f64) {
-        Instance::set_communication_point(self, t)
-    }
-    fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), FmuError> {
-        Instance::get_real(self, vrs, values)
-    }
-    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmuError> {
-        Instance::set_real(self, vrs, values)
-    }
-    fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<(), FmuError> {
-        Instance::get_integer(self, vrs, values)
-    }
-    fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<(), FmuError> {
-        Instance::get_boolean(self, vrs, values)
-    }
-    fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>, FmuError> {
-        Instance::get_string(self, vrs)
-    }
-    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), FmuError> {
-        Instance::set_integer(self, vrs, values)
-    }
-    fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), FmuError> {
-        Instance::set_boolean(self, vrs, values)
-    }
-    fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Result<(), FmuError> {
-        Instance::set_string(self, vrs, values)
-    }
-    fn do_step(&mut self, h: f64) -> Result<(), FmuError> {
-        Instance::do_step(self, h)
-    }
-    fn terminate(&mut self) -> Result<(), FmuError> {
-        Instance::terminate(self)
-    }
 }
 
 /// Simulates an initialized instance from `setup.start_time` to `setup.stop_time`.

@@ -8,7 +8,7 @@
 //! closed-loop simulation of a scenario.
 
 use fmusyn_tests::{LAUNCHER_EXTRA_CONSTRAINTS, fmu, workspace};
-use orchestrator::design::{Checkpoint, Evaluator, Outcome, Problem, optimize};
+use orchestrator::design::{Checkpoint, Evaluator, Optimizer, Outcome, Problem, feasible_set};
 use orchestrator::fmu::Fmu;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
@@ -98,12 +98,14 @@ fn run(p: &Problem, fmu: &Fmu, linear: bool, from: &[f64], threads: usize) -> (O
         Evaluator::new(p, fmu)
     }
     .unwrap();
-    let lower: Vec<f64> = p.space.vars.iter().map(|v| v.lower).collect();
-    let upper: Vec<f64> = p.space.vars.iter().map(|v| v.upper).collect();
+    let optimizer = Optimizer {
+        options: &p.options,
+        set: feasible_set(p),
+    };
     let start = Checkpoint::start(from.to_vec(), p.options.delta);
     let stop = AtomicBool::new(false);
     let outcome = pool
-        .install(|| optimize(&ev, from, start, &lower, &upper, &p.options, &stop, |_, _, _| {}))
+        .install(|| optimizer.run(&ev, from, start, &stop, |_, _, _| {}))
         .unwrap();
     (outcome, ev.simulations())
 }

@@ -11,10 +11,11 @@
 
 use fmusyn_tests::{fmu, workspace};
 use orchestrator::controller::Controller;
+use orchestrator::drive::Drive;
 use orchestrator::fmu::Fmu;
 use orchestrator::model_exchange::{Method, Options, TimeBase};
 use orchestrator::signal::Signal;
-use orchestrator::simulate::{Drive, Interface, Setup, simulate};
+use orchestrator::simulate::{Interface, Setup, simulate};
 use orchestrator::trajectory::Trajectory;
 use orchestrator::variables::StartValue;
 use std::time::Instant;

@@ -4,11 +4,12 @@
 
 use fmusyn_tests::{fmu, fmusyn, python, workspace};
 use nalgebra::DMatrix;
+use orchestrator::drive::Drive;
 use orchestrator::fmu::{Fmu, Kind};
 use orchestrator::linearize::{Linearization, linearize};
 use orchestrator::lti::LtiModel;
 use orchestrator::signal::Signal;
-use orchestrator::simulate::{Drive, Setup, initialize, run};
+use orchestrator::simulate::{Setup, initialize, run};
 use orchestrator::trajectory::Trajectory;
 use std::process::Command;
 use std::sync::Arc;

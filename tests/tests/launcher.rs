@@ -3,10 +3,11 @@
 
 use fmusyn_tests::{fmu, workspace};
 use orchestrator::controller::Controller;
+use orchestrator::drive::Drive;
 use orchestrator::fmu::{Fmu, Kind};
 use orchestrator::model_exchange::{Method, Options, TimeBase};
 use orchestrator::signal::Signal;
-use orchestrator::simulate::{Drive, Interface, Setup, initialize, run, simulate};
+use orchestrator::simulate::{Interface, Setup, initialize, run, simulate};
 use orchestrator::trajectory::Trajectory;
 
 const DEG: f64 = std::f64::consts::PI / 180.0;

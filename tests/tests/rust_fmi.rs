@@ -5,8 +5,9 @@ use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common};
 use fmi::traits::FmiImport;
 use fmusyn_tests::fmu;
+use orchestrator::drive::Drive;
 use orchestrator::fmu::{Fmu, Kind};
-use orchestrator::simulate::{Drive, Setup, initialize, run};
+use orchestrator::simulate::{Setup, initialize, run};
 use orchestrator::variables::StartValue;
 
 /// Steps `name` for 2 s from `starts` in rust-fmi and in fmusyn; `watched` must agree to

@@ -3,8 +3,11 @@
 use super::{IsolationArgs, RunArgs, stop_flag, thread_pool};
 use anyhow::{Result, anyhow, bail};
 use indicatif::{ProgressBar, ProgressStyle};
+use orchestrator::design::drivers::stages::{
+    StageProgress, StageSummary, StagedCheckpoint, StagedOutcome, run_stages,
+};
 use orchestrator::design::{
-    Checkpoint, Evaluator, Problem, Record, Round, Stage, Status, TrialFailure, design_worst_case, optimize,
+    Evaluator, Point, Problem, Record, RoundsCheckpoint, Stage, Status, TrialFailure, design_worst_case,
     report,
 };
 use orchestrator::fmu::Fmu;
@@ -51,41 +54,6 @@ fn load(path: &Path, bounds: &[(String, f64)]) -> Result<Problem> {
             .map_err(|e| anyhow!("{}: {e}", path.display()))?;
     }
     Ok(problem)
-}
-
-/// What `checkpoint.json` holds: the stage, its state, and the rows of finished stages.
-#[derive(serde::Serialize, serde::Deserialize)]
-struct Saved {
-    problem_sha256: String,
-    fmu_sha256: String,
-    stage: usize,
-    state: Checkpoint,
-    finished: Vec<(Stage, Record)>,
-    stages: Vec<serde_json::Value>,
-}
-
-/// What `checkpoint.json` holds for a worst-case run: every finished round.
-#[derive(serde::Serialize, serde::Deserialize)]
-struct SavedRounds {
-    problem_sha256: String,
-    fmu_sha256: String,
-    rounds: Vec<Round>,
-}
-
-/// Checks a design checkpoint against the problem it is resumed on.
-fn validate(s: &Saved, problem: &Problem) -> Result<(), String> {
-    let stages = problem.options.stages.len();
-    if s.stage > stages {
-        return Err(format!("stage {} of a problem with {stages} stages", s.stage + 1));
-    }
-    if s.stages.len() != s.stage {
-        return Err(format!(
-            "{} stage summaries for {} finished stages",
-            s.stages.len(),
-            s.stage
-        ));
-    }
-    s.state.validate(problem.space.vars.len())
 }
 
 /// What `result.json` holds if the process ends before the run does (an FMU that calls
@@ -176,19 +144,72 @@ fn failure_line(f: &TrialFailure) -> String {
     )
 }
 
-/// The frequency-domain plots' data at the start and at the result.
-fn curve_pairs(ev: &Evaluator, initial: &[f64], best: &[f64]) -> Result<Vec<report::CurvePair>, String> {
-    Ok(ev
-        .lti_curves(initial)?
-        .into_iter()
-        .zip(ev.lti_curves(best)?)
-        .map(|((name, variant, initial), (_, _, last))| report::CurvePair {
-            name,
-            variant,
-            initial,
-            last,
-        })
-        .collect())
+/// What the terminal shows of a staged run: a progress bar per stage, failed trials, a
+/// line per finished stage; and the rescued `result.json` kept up to date.
+struct Shown<'p> {
+    problem: &'p Problem,
+    partial: Arc<Mutex<serde_json::Value>>,
+    bar: ProgressBar,
+    /// No progress bar and no stage lines (`--quiet`, `--json`).
+    quiet: bool,
+}
+
+impl StageProgress for Shown<'_> {
+    fn stage_started(&mut self, stage: Stage) {
+        self.bar = if self.quiet {
+            ProgressBar::hidden()
+        } else {
+            ProgressBar::new(self.problem.options.max_iterations as u64)
+        };
+        let template = format!(
+            "{} {{elapsed_precise}} [{{bar:30}}] {{pos}}/{{len}} {{msg}}",
+            stage_name(stage)
+        );
+        self.bar.set_style(
+            ProgressStyle::with_template(&template)
+                .expect("valid template")
+                .progress_chars("=> "),
+        );
+    }
+
+    fn iterate(&mut self, r: &Record, point: &Point, failed: &[TrialFailure]) {
+        *self.partial.lock().unwrap_or_else(|e| e.into_inner()) =
+            rescued(self.problem, &point.kappa, Some(r.max_violation), r.iteration);
+        self.bar.set_position(r.iteration as u64);
+        self.bar.set_message(format!(
+            "max violation {:.3e}  f {:.3e}  g {}  step {:.2e}  sims {}",
+            r.max_violation,
+            r.f,
+            r.g.map_or("-".into(), |g| format!("{g:.3e}")),
+            r.step_norm,
+            r.simulations
+        ));
+        for f in failed {
+            say(&self.bar, &failure_line(f));
+        }
+    }
+
+    fn stage_finished(&mut self, summary: &StageSummary, failed: &[TrialFailure]) {
+        self.bar.finish_and_clear();
+        for f in failed {
+            say(&self.bar, &failure_line(f));
+        }
+        if !self.quiet {
+            outln!(
+                "{} stage: {:?} after {} iterations, {} simulations, {:.2} s, max violation {:.3e}",
+                stage_name(summary.stage),
+                summary.status,
+                summary.iterations,
+                summary.simulations,
+                summary.wall_time_s,
+                summary.max_violation
+            );
+        }
+    }
+
+    fn warn(&mut self, message: &str) {
+        say(&self.bar, &format!("fmusyn: warning: {message}"));
+    }
 }
 
 /// Runs the design stages and writes the report into `out`.
@@ -205,12 +226,12 @@ pub fn design(a: DesignArgs) -> Result<()> {
         return worst_case(&a, &problem, &fmu, &fmu_sha256);
     }
     let checkpoint = a.out.join("checkpoint.json");
-    let kappa0 = problem.space.get(&problem.controller);
-    let mut saved = if a.resume {
+    let saved = if a.resume {
         let text = orchestrator::files::read_text(&checkpoint).map_err(|e| anyhow!(e))?;
-        let mut s: Saved =
+        let mut s: StagedCheckpoint =
             serde_json::from_str(&text).map_err(|e| anyhow!("{}: {e}", checkpoint.display()))?;
-        validate(&s, &problem).map_err(|e| anyhow!("{}: {e}", checkpoint.display()))?;
+        s.validate(&problem)
+            .map_err(|e| anyhow!("{}: {e}", checkpoint.display()))?;
         unchanged(
             &a,
             &checkpoint,
@@ -222,142 +243,35 @@ pub fn design(a: DesignArgs) -> Result<()> {
         (s.problem_sha256, s.fmu_sha256) = (problem.sha256.clone(), fmu_sha256.clone());
         s
     } else {
-        Saved {
-            problem_sha256: problem.sha256.clone(),
-            fmu_sha256: fmu_sha256.clone(),
-            stage: 0,
-            state: Checkpoint::start(kappa0.clone(), problem.options.delta),
-            finished: vec![],
-            stages: vec![],
-        }
+        StagedCheckpoint::start(&problem, &fmu_sha256)
     };
-    let lower: Vec<f64> = problem.space.vars.iter().map(|v| v.lower).collect();
-    let upper: Vec<f64> = problem.space.vars.iter().map(|v| v.upper).collect();
-    let partial = arm_rescue(a.out, &problem, &saved.state.kappa);
-    // Kept until the results are written: freeing their FMU instances may crash.
-    let mut evaluators = Vec::new();
+    let mut shown = Shown {
+        problem: &problem,
+        partial: arm_rescue(a.out, &problem, &saved.state.kappa),
+        bar: ProgressBar::hidden(),
+        quiet: a.run.quiet || a.json,
+    };
     let stop = stop_flag();
     let started = Instant::now();
-    let threads = thread_pool(a.run.threads)?;
-    let stages = problem.options.stages.clone();
-    let mut last = None;
-    for (k, &stage) in stages.iter().enumerate().skip(saved.stage) {
-        let t0 = Instant::now();
-        let ev = Evaluator::build(
-            &problem,
-            &fmu,
-            stage == Stage::Linear,
-            a.run.isolation.isolation()?,
-        )
+    let isolation = a.run.isolation.isolation()?;
+    let staged = thread_pool(a.run.threads)?
+        .install(|| run_stages(&problem, &fmu, isolation, saved, &checkpoint, &stop, &mut shown))
         .map_err(at)?;
-        let bar = if a.run.quiet || a.json {
-            ProgressBar::hidden()
-        } else {
-            ProgressBar::new(problem.options.max_iterations as u64)
-        };
-        let template = format!(
-            "{} {{elapsed_precise}} [{{bar:30}}] {{pos}}/{{len}} {{msg}}",
-            stage_name(stage)
-        );
-        bar.set_style(
-            ProgressStyle::with_template(&template)
-                .expect("valid template")
-                .progress_chars("=> "),
-        );
-        let from = saved.state.clone();
-        let mut reported = from.failures.len();
-        let outcome = threads
-            .install(|| {
-                optimize(
-                    &ev,
-                    &kappa0,
-                    from,
-                    &lower,
-                    &upper,
-                    &problem.options,
-                    &stop,
-                    |r, point, state| {
-                        *partial.lock().unwrap_or_else(|e| e.into_inner()) =
-                            rescued(&problem, &point.kappa, Some(r.max_violation), r.iteration);
-                        bar.set_position(r.iteration as u64);
-                        bar.set_message(format!(
-                            "max violation {:.3e}  f {:.3e}  g {}  step {:.2e}  sims {}",
-                            r.max_violation,
-                            r.f,
-                            r.g.map_or("-".into(), |g| format!("{g:.3e}")),
-                            r.step_norm,
-                            r.simulations
-                        ));
-                        for f in &state.failures[reported..] {
-                            say(&bar, &failure_line(f));
-                        }
-                        reported = state.failures.len();
-                        saved.stage = k;
-                        saved.state = state.clone();
-                        if let Err(e) = serde_json::to_vec(&saved)
-                            .map_err(|e| e.to_string())
-                            .and_then(|b| report::write_atomic(&checkpoint, &b))
-                        {
-                            say(&bar, &format!("fmusyn: warning: {e}"));
-                        }
-                    },
-                )
-            })
-            .map_err(at)?;
-        bar.finish_and_clear();
-        for f in outcome.failures.iter().skip(reported) {
-            say(&bar, &failure_line(f));
-        }
-        let mut summary = json!({
-            "stage": stage, "status": outcome.status, "iterations": outcome.iterations,
-            "simulations": ev.simulations(), "wall_time_s": t0.elapsed().as_secs_f64(), "timing": outcome.timing,
-            "max_violation": outcome.best.max_violation(), "failed_trials": outcome.failures.len(),
-        });
-        if let Some((started, lost)) = ev.workers() {
-            summary["workers"] = json!({ "started": started, "lost": lost });
-        }
-        if !a.run.quiet && !a.json {
-            outln!(
-                "{} stage: {:?} after {} iterations, {} simulations, {:.2} s, max violation {:.3e}",
-                stage_name(stage),
-                outcome.status,
-                outcome.iterations,
-                ev.simulations(),
-                t0.elapsed().as_secs_f64(),
-                outcome.best.max_violation()
-            );
-        }
-        saved.stages.push(summary);
-        saved
-            .finished
-            .extend(outcome.history.iter().cloned().map(|r| (stage, r)));
-        saved.stage = k + 1;
-        saved.state = Checkpoint::start(outcome.best.kappa.clone(), problem.options.delta);
-        let interrupted = outcome.status == Status::Interrupted;
-        let curves = curve_pairs(&ev, &outcome.initial.kappa, &outcome.best.kappa).map_err(at)?;
-        evaluators.push(ev);
-        last = Some((stage, outcome, curves));
-        if interrupted {
-            break;
-        }
-    }
-    let Some((stage, outcome, curves)) = last else {
+    let Some(StagedOutcome {
+        stage,
+        outcome,
+        curves,
+        checkpoint: saved,
+        evaluators,
+    }) = staged
+    else {
         bail!(
             "{}: every stage of the checkpoint is finished already",
             checkpoint.display()
         );
     };
-    let simulations: u64 = saved
-        .stages
-        .iter()
-        .filter_map(|s| s["simulations"].as_u64())
-        .sum();
-    let mut result = report::result_json(
-        &problem,
-        &outcome,
-        simulations as usize,
-        started.elapsed().as_secs_f64(),
-    );
+    let simulations = saved.simulations();
+    let mut result = report::result_json(&problem, &outcome, simulations, started.elapsed().as_secs_f64());
     result["stage"] = json!(stage);
     result["stages"] = json!(saved.stages);
     report::write_all(a.out, &problem, &outcome, &saved.finished, &result, &curves)
@@ -403,7 +317,7 @@ fn worst_case(a: &DesignArgs, problem: &Problem, fmu: &Fmu, fmu_sha256: &str) ->
     let checkpoint = a.out.join("checkpoint.json");
     let rounds = if a.resume {
         let text = orchestrator::files::read_text(&checkpoint).map_err(|e| anyhow!(e))?;
-        let s: SavedRounds = serde_json::from_str(&text).map_err(|e| {
+        let s: RoundsCheckpoint = serde_json::from_str(&text).map_err(|e| {
             anyhow!(
                 "{}: not the checkpoint of a worst-case run: {e}",
                 checkpoint.display()
@@ -421,13 +335,12 @@ fn worst_case(a: &DesignArgs, problem: &Problem, fmu: &Fmu, fmu_sha256: &str) ->
         vec![]
     };
     // The checkpoint from here on is that of the files as they are (also after --force).
-    let mut saved = SavedRounds {
+    let mut saved = RoundsCheckpoint {
         problem_sha256: problem.sha256.clone(),
         fmu_sha256: fmu_sha256.to_string(),
         rounds,
     };
     let wc = problem.worst_case.as_ref().expect("checked by the caller");
-    let names: Vec<&String> = wc.parameters.keys().collect();
     let stop = stop_flag();
     let started = Instant::now();
     let isolation = a.run.isolation.isolation()?;
@@ -474,17 +387,8 @@ fn worst_case(a: &DesignArgs, problem: &Problem, fmu: &Fmu, fmu_sha256: &str) ->
         simulations,
         started.elapsed().as_secs_f64(),
     );
-    let worst: serde_json::Map<String, serde_json::Value> = names
-        .iter()
-        .zip(&last.worst)
-        .map(|(n, v)| ((*n).clone(), json!(v)))
-        .collect();
+    result["worst_case"] = done.summary(wc);
     let best = done.best_round();
-    result["worst_case"] = json!({
-        "rounds": done.rounds, "parameters": names, "worst": worst, "gap": last.gap,
-        "fault_index": last.e_max, "converged": done.converged, "faults_designed_against": done.faults,
-        "best_round": best.round, "best_e_max": best.e_max,
-    });
     let history: Vec<(Stage, Record)> = done
         .outcome
         .history

@@ -9,7 +9,9 @@
 use super::{RunArgs, stop_flag, thread_pool};
 use anyhow::{Result, anyhow, bail};
 use indicatif::{ProgressBar, ProgressStyle};
-use orchestrator::design::{Cell, Checkpoint, Evaluator, Problem, Stage, Sweep, optimize, report};
+use orchestrator::design::{
+    Cell, Checkpoint, Evaluator, Optimizer, Problem, Stage, Sweep, feasible_set, report,
+};
 use orchestrator::fmu::Fmu;
 use orchestrator::plot::{SweepSeries, write_sweep_svg};
 use rayon::prelude::*;
@@ -94,7 +96,8 @@ fn design_cell(
     a: &SweepArgs,
     stop: &AtomicBool,
 ) -> Result<Run, String> {
-    let problem = sweep.problem(base, &cell);
+    let mut problem = base.clone();
+    sweep.apply(&mut problem.lti, &cell);
     let bounds = bounds_json(sweep, &cell);
     let dir = cell_dir(a.out, index);
     let path = dir.join(format!("start-{k}.json"));
@@ -104,24 +107,17 @@ fn design_cell(
         return Ok(run);
     }
     let t0 = Instant::now();
-    let kappa = sweep.start(&problem, &problem.space.get(&problem.controller), k);
-    let lower: Vec<f64> = problem.space.vars.iter().map(|v| v.lower).collect();
-    let upper: Vec<f64> = problem.space.vars.iter().map(|v| v.upper).collect();
+    let kappa = sweep.start(&problem.space, &problem.space.get(&problem.controller), k);
     // One stage per design: the last of options.stages.
     let stage = problem.options.stages.last().copied().unwrap_or(Stage::Nonlinear);
     let isolation = a.run.isolation.isolation().map_err(|e| e.to_string())?;
     let ev = Evaluator::build(&problem, fmu, stage == Stage::Linear, isolation)?;
     let from = Checkpoint::start(kappa.clone(), problem.options.delta);
-    let outcome = optimize(
-        &ev,
-        &kappa,
-        from,
-        &lower,
-        &upper,
-        &problem.options,
-        stop,
-        |_, _, _| {},
-    )?;
+    let optimizer = Optimizer {
+        options: &problem.options,
+        set: feasible_set(&problem),
+    };
+    let outcome = optimizer.run(&ev, &kappa, from, stop, |_, _, _| {})?;
     let wall = t0.elapsed().as_secs_f64();
     let mut result = report::result_json(&problem, &outcome, ev.simulations(), wall);
     result["bounds"] = bounds;
@@ -236,7 +232,8 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
             None => None,
             Some(i) => {
                 let run = runs[i].as_ref().expect("a feasible run");
-                let problem = sweep.problem(&base, &cell);
+                let mut problem = base.clone();
+                sweep.apply(&mut problem.lti, &cell);
                 let dir = cell_dir(a.out, index);
                 std::fs::copy(
                     dir.join(format!("start-{}.json", run.start)),
@@ -464,7 +461,7 @@ fn write_report(
     )
     .map_err(|e| anyhow!(e))?;
     let title = format!("{}: sweep of {objective}", base.path.display());
-    orchestrator::design::html::write_sweep_report(a.out, &title, &csv).map_err(|e| anyhow!(e))
+    orchestrator::design::report::html::write_sweep_report(a.out, &title, &csv).map_err(|e| anyhow!(e))
 }
 
 #[cfg(test)]

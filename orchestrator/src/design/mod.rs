@@ -1,44 +1,51 @@
 //! The nonsmooth multi-scenario design loop of seed 002 (section 3, Algorithm 1) over
-//! the gains of a structured controller, on any FMI 2.0 Co-Simulation FMU.
+//! the gains of a structured controller and the parameters of any FMI 2.0 FMU.
 //!
-//! Data flow: [`Problem::load`] reads the problem file; an [`Evaluator`] simulates every
-//! scenario in closed loop and differentiates the responses by extra simulations;
-//! [`optimize`] runs the descent; [`report`] writes `result.json`, `history.csv` and plots.
-//! The optimizer knows nothing of any plant.
+//! Layers, each importing only the ones above it:
+//!
+//! 1. [`settings`] and [`problem`]: the validated problem file (no FMU, no threads, no
+//!    QP): scenarios, envelopes, design space, linear rows and L1 budgets,
+//!    frequency-domain specs, the `[sweep]` and `[worst_case]` sections.
+//! 2. [`solver`]: Algorithm 1 over any
+//!    [`DesignFunction`](solver::function::DesignFunction), with the tangent QP
+//!    (Clarabel), the feasible set and the BFGS metric. It never names an FMU.
+//! 3. [`eval`]: the FMU's `DesignFunction` (the [`Evaluator`]: envelopes,
+//!    sensitivities, linearizations, frequency-domain pieces), its FMU work run in
+//!    batches by a [`Runner`](eval::runner::Runner): in process or in isolated workers.
+//! 4. [`report`]: `result.json`, `history.csv`, plots and `report.html`.
+//! 5. [`drivers`]: what runs the solver on problems: one run within a problem's bounds,
+//!    a design through its stages with checkpoints, and the worst-case search.
+//!
+//! This file and every `mod.rs` below it only declare modules and re-export; a module
+//! never imports from its own folder's `mod.rs`, so there is no import circle.
 
-mod envelope;
-mod evaluate;
-mod feasible_set;
-pub mod html;
-pub mod interconnect;
-mod isolation;
-mod l1_constraint;
-mod linear_constraint;
-mod lti_constraint;
-mod lti_evaluate;
-mod models;
-mod optimizer;
-mod problem;
-mod qp;
+pub mod drivers;
+pub mod eval;
+pub mod problem;
 pub mod report;
-mod space;
-mod sweep;
-mod tangent;
-mod worst_case;
+pub mod settings;
+pub mod solver;
 
-pub use envelope::{Violation, signal_values};
-pub use evaluate::{Evaluator, Piece, Point, Sensitivities};
-pub use feasible_set::{FeasibleSet, StepConstraints};
-pub use isolation::{Isolation, serve, serve_stdio};
-pub use l1_constraint::{L1Constraint, L1ConstraintSpec};
-pub use linear_constraint::{LinearConstraint, LinearConstraintSpec};
-pub use lti_constraint::{LtiConstraint, LtiKind};
-pub use lti_evaluate::{LtiCurve, LtiValue};
-pub use optimizer::{
-    Checkpoint, Outcome, Record, Status, Timing, TrialFailure, optimize, optimize_from, progress,
-};
-pub use problem::{Envelope, Metric, Objective, ObjectiveKind, Options, Problem, Scenario, SignalRef, Stage};
-pub use space::{DesignSpace, DesignVar, Gain, Target};
-pub use sweep::{Axis, Cell, Sweep};
-pub use tangent::{Row, Tangent, model_rows, model_value, solve};
-pub use worst_case::{Round, WorstCase, WorstCaseOutcome, design_worst_case};
+pub use drivers::optimize::{feasible_set, optimize_from};
+pub use drivers::worst_case::{Evidence, Round, RoundsCheckpoint, WorstCaseOutcome, design_worst_case};
+pub use eval::Evaluator;
+pub use eval::envelope::{Violation, signal_values};
+pub use eval::lti_evaluate::{LtiCurve, LtiValue};
+pub use eval::point::{Point, Sensitivities};
+pub use eval::runner::{Isolation, serve, serve_stdio};
+pub use problem::l1_constraint::{L1Constraint, L1ConstraintSpec};
+pub use problem::linear_constraint::{LinearConstraint, LinearConstraintSpec};
+pub use problem::lti_constraint::{LtiConstraint, LtiKind};
+pub use problem::space::{DesignSpace, DesignVar, Gain, Target};
+pub use problem::sweep::{Axis, Cell, Sweep};
+pub use problem::worst_case::WorstCase;
+pub use problem::{Envelope, Objective, ObjectiveKind, Problem, Scenario, SignalRef};
+pub use settings::{Metric, Options, Stage};
+pub use solver::feasible_set::{FeasibleSet, StepConstraints};
+pub use solver::function::{DesignFunction, Evaluated, Piece};
+pub use solver::optimizer::{Optimizer, progress};
+pub use solver::solution::{Checkpoint, Record, Status, Timing, TrialFailure};
+pub use solver::tangent::{Row, Tangent, model_rows, model_value, solve};
+
+/// The outcome of a run on an FMU.
+pub type Outcome = solver::solution::Outcome<Point>;

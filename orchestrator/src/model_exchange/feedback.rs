@@ -8,10 +8,11 @@
 //! feedthrough) would make this an algebraic loop, which is not solved here.
 
 use crate::controller::Controller;
+use crate::drive::Drive;
 use crate::fmu::{FmuError, Instance, ModelDescription};
 use crate::signal::Signal;
-use crate::simulate::Drive;
-use crate::variables::{Numeric, real_vrs};
+use crate::stepper::Numeric;
+use crate::variables::real_vrs;
 use nalgebra::DVector;
 use std::cell::RefCell;
 

@@ -27,9 +27,9 @@
 
 mod feedback;
 
+use crate::drive::Drive;
 use crate::fmu::{FmuError, Instance, ModelDescription};
-use crate::simulate::{Drive, EventRow, Stepper};
-use crate::variables::{Numeric, read_texts};
+use crate::stepper::{EventRow, Numeric, Stepper, read_texts};
 use diffsol::{
     BdfState, NalgebraLU, NalgebraMat, OdeBuilder, OdeEquations, OdeSolverMethod, OdeSolverState,
     OdeSolverStopReason, RkState,

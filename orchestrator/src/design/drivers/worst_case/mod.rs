@@ -8,109 +8,27 @@
 //! `xi^k` over the whole set (`E_M`); it stops when the relative gap
 //! `E_d = (E_M - E_m) / E_M` is below the tolerance, and otherwise adds that fault.
 //!
-//! Both the search and the designs are ordinary problems ([`subproblems`]) solved by
+//! Both the search and the designs are ordinary problems
+//! ([`derived`](crate::design::problem::derived)) solved by
 //! [`optimize`](super::optimize). The search ([`search`]) walks the fault set: the box of
 //! the fault parameters, the `[[linear_constraint]]` rows and `[[l1_constraint]]` budgets
 //! over them (exact), and the `[worst_case.limits]` on FMU outputs (hard constraints).
 
 mod search;
-mod subproblems;
 
-use super::evaluate::Evaluator;
-use super::isolation::Isolation;
-use super::optimizer::{Outcome, optimize_from};
-use super::problem::Problem;
+use crate::design::drivers::optimize::optimize_from;
+use crate::design::eval::Evaluator;
+use crate::design::eval::point::Point;
+use crate::design::eval::runner::Isolation;
+use crate::design::problem::Problem;
+use crate::design::problem::derived::derive;
+use crate::design::problem::worst_case::{Derived, WorstCase};
+use crate::design::solver::solution::Outcome;
 use crate::fmu::Fmu;
 pub use search::Evidence;
 use search::Search;
 use serde::Deserialize;
-use std::collections::BTreeMap;
 use std::sync::atomic::AtomicBool;
-use subproblems::design_problem;
-
-/// `[worst_case]`.
-#[derive(Clone, Debug, Deserialize, serde::Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct WorstCase {
-    /// The fault parameters searched, with `[lower, upper]` bounds.
-    pub parameters: BTreeMap<String, [f64; 2]>,
-    /// FMU outputs held within `[lower, upper]` during the search.
-    #[serde(default)]
-    pub limits: BTreeMap<String, [f64; 2]>,
-    /// Hit-and-run points of the fault set simulated by each search, besides the known
-    /// worst faults, the fault-free point and the box corners (default 30 per parameter).
-    pub samples: Option<usize>,
-    /// Local maximizations of each search, from the best candidates (default: one per
-    /// parameter, and 2 more).
-    pub starts: Option<usize>,
-    /// Stop when `E_d` is below this (default 1e-3).
-    #[serde(default = "default_tolerance")]
-    pub tolerance: f64,
-    /// Design rounds at most (default 8).
-    #[serde(default = "default_rounds")]
-    pub rounds: usize,
-    /// Iterations of each search (default: `options.max_iterations`).
-    pub iterations: Option<usize>,
-    /// Seed of the hit-and-run points.
-    #[serde(default)]
-    pub seed: u64,
-}
-
-fn default_tolerance() -> f64 {
-    1e-3
-}
-fn default_rounds() -> usize {
-    8
-}
-
-impl WorstCase {
-    /// Hit-and-run points per search over `d` fault parameters.
-    pub fn samples_for(&self, d: usize) -> usize {
-        self.samples.unwrap_or(30 * d)
-    }
-
-    /// Local maximizations per search over `d` fault parameters.
-    pub fn starts_for(&self, d: usize) -> usize {
-        self.starts.unwrap_or(d + 2)
-    }
-
-    /// Checks the section against the rest of the problem file.
-    pub fn check(
-        &self,
-        designed: &[String],
-        has_controller: bool,
-        output_objective: bool,
-    ) -> Result<(), String> {
-        if !output_objective {
-            return Err("worst_case needs an [objective] with output (a weighted sum of FMU outputs)".into());
-        }
-        if has_controller {
-            return Err("worst_case designs FMU parameters only: leave [controller] out".into());
-        }
-        if self.parameters.is_empty() {
-            return Err("worst_case.parameters is empty".into());
-        }
-        for (name, [lo, hi]) in self.parameters.iter().chain(&self.limits) {
-            if lo.is_nan() || hi.is_nan() || lo > hi {
-                return Err(format!(
-                    "worst_case: the bounds [{lo}, {hi}] of {name} are not ordered"
-                ));
-            }
-        }
-        if let Some(name) = self.parameters.keys().find(|n| designed.contains(n)) {
-            return Err(format!(
-                "worst_case.parameters: {name} is a design variable in plant.design"
-            ));
-        }
-        if self.starts == Some(0) {
-            return Err("worst_case: starts must be at least 1".into());
-        }
-        if self.rounds == 0 || self.tolerance.is_nan() || self.tolerance < 0.0 {
-            return Err("worst_case: rounds must be positive, tolerance not negative".into());
-        }
-        Ok(())
-    }
-}
 
 /// One round of the search.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, Deserialize)]
@@ -138,12 +56,38 @@ pub struct WorstCaseOutcome {
     pub faults: Vec<Vec<f64>>,
     /// The last design problem (its variants are the faults) and its run.
     pub problem: Problem,
-    pub outcome: Outcome,
+    pub outcome: Outcome<Point>,
     /// Whether `E_d` fell below the tolerance.
     pub converged: bool,
 }
 
+/// What `checkpoint.json` holds for a worst-case run: every finished round.
+#[derive(Clone, Debug, serde::Serialize, Deserialize)]
+pub struct RoundsCheckpoint {
+    pub problem_sha256: String,
+    pub fmu_sha256: String,
+    pub rounds: Vec<Round>,
+}
+
 impl WorstCaseOutcome {
+    /// The `worst_case` block of `result.json`: the rounds, the worst fault of the last
+    /// round by name, its gap and fault index, the faults designed against, and the best
+    /// round.
+    pub fn summary(&self, wc: &WorstCase) -> serde_json::Value {
+        let names: Vec<&String> = wc.parameters.keys().collect();
+        let last = self.rounds.last().expect("a round");
+        let worst: serde_json::Map<String, serde_json::Value> = (names.iter())
+            .zip(&last.worst)
+            .map(|(n, v)| ((*n).clone(), serde_json::json!(v)))
+            .collect();
+        let best = self.best_round();
+        serde_json::json!({
+            "rounds": self.rounds, "parameters": names, "worst": worst, "gap": last.gap,
+            "fault_index": last.e_max, "converged": self.converged, "faults_designed_against": self.faults,
+            "best_round": best.round, "best_e_max": best.e_max,
+        })
+    }
+
     /// The round whose design has the lowest `E_M` (the first of equals): the best
     /// minimax design found, which need not be the last, since each round designs
     /// against the known faults only.
@@ -161,7 +105,7 @@ fn run(
     start: Vec<f64>,
     isolation: Option<Isolation>,
     stop: &AtomicBool,
-) -> Result<Outcome, String> {
+) -> Result<Outcome<Point>, String> {
     let ev = Evaluator::build(p, fmu, false, isolation)?;
     optimize_from(&ev, &start, stop)
 }
@@ -233,7 +177,12 @@ pub fn design_worst_case(
     let mut last = None;
     let mut converged = false;
     for round in first..=wc.rounds {
-        let p = design_problem(base, &wc, &faults)?;
+        let p = derive(
+            base,
+            &Derived::Design {
+                faults: faults.clone(),
+            },
+        )?;
         let o = run(&p, fmu, kappa.clone(), isolation.clone(), stop)?;
         kappa = o.best.kappa.clone();
         let e_min = o.best.f * p.objective_scale;

@@ -3,12 +3,16 @@
 //! `convergence.svg` and `report.html` (see [`super::html`]); and the constraint table of
 //! `fmusyn check`.
 
-use super::envelope::signal_values;
-use super::evaluate::Point;
-use super::lti_constraint::LtiKind;
-use super::lti_evaluate::LtiCurve;
-use super::optimizer::{Outcome, Record};
-use super::problem::{Envelope, Problem, Stage};
+pub mod html;
+
+use crate::design::eval::envelope::signal_values;
+use crate::design::eval::lti_evaluate::LtiCurve;
+use crate::design::eval::point::Point;
+use crate::design::problem::lti_constraint::LtiKind;
+use crate::design::problem::{Envelope, Problem};
+use crate::design::settings::Stage;
+use crate::design::solver::solution::{Outcome, Record};
+pub use crate::files::write_atomic;
 use crate::plot::{Panel, SigmaPlot, write_poles_svg, write_sigma_svg, write_svg};
 use serde_json::{Value, json};
 use std::path::Path;
@@ -95,7 +99,12 @@ pub fn design_json(problem: &Problem, kappa: &[f64]) -> Value {
 }
 
 /// The content of `result.json`.
-pub fn result_json(problem: &Problem, outcome: &Outcome, simulations: usize, wall_time_s: f64) -> Value {
+pub fn result_json(
+    problem: &Problem,
+    outcome: &Outcome<Point>,
+    simulations: usize,
+    wall_time_s: f64,
+) -> Value {
     let best = &outcome.best;
     json!({
         "status": outcome.status,
@@ -318,7 +327,7 @@ fn write_curves(dir: &Path, curves: &[CurvePair], files: &[Option<String>]) -> R
 pub fn write_all(
     dir: &Path,
     problem: &Problem,
-    outcome: &Outcome,
+    outcome: &Outcome<Point>,
     history: &[(Stage, Record)],
     result: &Value,
     curves: &[CurvePair],
@@ -378,7 +387,7 @@ pub fn write_all(
         || problem.path.display().to_string(),
         |n| n.to_string_lossy().into_owned(),
     );
-    super::html::write_design_report(dir, &title, result, &plots)
+    html::write_design_report(dir, &title, result, &plots)
 }
 
 /// The plot files a report of `problem` names after the problem's own names, unique in
@@ -455,7 +464,7 @@ fn plotted_scenarios(best: &Point) -> Vec<usize> {
 }
 
 /// `scenarios.svg`: the largest envelope violation of each scenario, initial and final.
-fn write_scenario_summary(path: &Path, outcome: &Outcome) -> Result<(), String> {
+fn write_scenario_summary(path: &Path, outcome: &Outcome<Point>) -> Result<(), String> {
     let line = |p: &Point| {
         scenario_violations(p)
             .into_iter()
@@ -475,31 +484,6 @@ fn write_scenario_summary(path: &Path, outcome: &Outcome) -> Result<(), String> 
         ],
     };
     write_svg(path, &[panel], "scenario (problem order)")
-}
-
-/// Writes a file so that a reader never sees it half written: temporary file, fsync, rename.
-///
-/// The temporary file has a name of its own (two writers never share it), and the folder
-/// is synced after the rename, so that a kill at any moment leaves the old file or the
-/// new one, whole.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), String> {
-    use std::io::Write;
-    let err = |e: std::io::Error| format!("{}: {e}", path.display());
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".partial-")
-        .tempfile_in(dir)
-        .map_err(err)?;
-    tmp.write_all(bytes).map_err(err)?;
-    tmp.as_file().sync_all().map_err(err)?;
-    tmp.persist(path).map_err(|e| err(e.error))?;
-    if let Ok(d) = std::fs::File::open(dir) {
-        let _ = d.sync_all();
-    }
-    Ok(())
 }
 
 /// The constraint table printed by `fmusyn check`.

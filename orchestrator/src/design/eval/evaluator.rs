@@ -1,152 +1,36 @@
-//! Closed-loop evaluation of a design over every scenario, and trajectory sensitivities by
-//! extra simulations, in parallel over a pool of reused FMU instances.
-//!
-//! Sensitivities are finite differences: forward, `dz/dk_j = (z(k + h_j e_j) - z(k)) / h_j`
-//! with `h_j = 1e-7 * max(1, |k_j|)`, one extra simulation per variable and scenario; or
-//! central (option `central_differences`) with `h_j = eps^(1/3) * max(1, |k_j|)`, two.
-//! With fixed-step integration the responses are smooth in the gains and rounding is the
-//! only noise, but it accumulates over the steps of a simulation to about 1e-14 of the
-//! signal rather than machine epsilon; the forward step balances the truncation error
-//! `h |z''| / 2` against the rounding error `2 * noise / h`, and 1e-7 is where the
-//! measured error (against Richardson-extrapolated central differences, on the launcher)
-//! is smallest, about 3e-7 of the sensitivity. Every simulation is independent and
-//! deterministic, so serial and parallel runs give the same bits.
+//! The [`Evaluator`]: a problem's scenarios simulated in closed loop on an FMU at any
+//! design, their trajectory sensitivities, and the frequency-domain constraints on the
+//! linearized plant variants.
 
-use super::envelope::{Violation, signal_at, signal_values};
-use super::isolation::{Isolation, Workers};
+use super::envelope::{Violation, signal_values};
 use super::lti_evaluate::{LtiCheck, LtiCurve, LtiValue, ParameterStep};
 use super::models::Models;
-use super::problem::{Objective, ObjectiveKind, Problem, SignalRef};
-use crate::controller::Controller;
-use crate::fmu::{Fmu, Instance, VarType};
-use crate::linearize::Linearization;
+use super::point::{Point, Sensitivities, objective_value};
+use super::runner::{InProcess, Isolation, Job, Runner, Workers, check_names};
+use crate::design::problem::{Objective, Problem};
+use crate::design::solver::function::{DesignFunction, Piece};
+use crate::drive::Drive;
+use crate::fmu::Fmu;
 use crate::lti::LtiModel;
-use crate::simulate::{Drive, Interface, run, simulate};
+use crate::simulate::run;
 use crate::trajectory::Trajectory;
 use rayon::prelude::*;
 use std::sync::Arc;
-use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// Responses and constraint values at one design.
-#[derive(Clone, Debug)]
-pub struct Point {
-    pub kappa: Vec<f64>,
-    /// One closed-loop response per scenario.
-    pub responses: Vec<Trajectory>,
-    /// Per scenario, per envelope.
-    pub violations: Vec<Vec<Violation>>,
-    /// Per frequency-domain or stability constraint and plant variant.
-    pub lti: Vec<LtiValue>,
-    /// The objective: the soft violation `max(0, max over soft envelopes)`, or the
-    /// problem's smooth objective if it has one.
-    pub f: f64,
-    /// Hard violation (signed), if there are hard envelopes; with a smooth objective, every
-    /// envelope is a constraint here.
-    pub g: Option<f64>,
-    /// Whether `f` is a smooth objective rather than a violation.
-    pub smooth: bool,
-}
-
-impl Point {
-    /// The largest violation over all constraints (0 when all are met).
-    pub fn max_violation(&self) -> f64 {
-        let soft = if self.smooth { 0.0 } else { self.f };
-        soft.max(self.g.unwrap_or(0.0)).max(0.0)
-    }
-}
-
-/// One linear piece of the tangent model: `value + grad . h` approximates a violation.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Piece {
-    pub value: f64,
-    pub grad: Vec<f64>,
-    pub hard: bool,
-}
-
-/// The value of a response objective on its scenario's response.
-pub fn objective_value(obj: &Objective, traj: &Trajectory) -> Result<f64, String> {
-    let Objective::Response { signal, kind, .. } = obj else {
-        return Err("not a response objective".into());
-    };
-    let (t, z) = signal_values(traj, signal)?;
-    let n = z.len();
-    Ok(match kind {
-        ObjectiveKind::Final => z[n - 1],
-        ObjectiveKind::IntegralSquare => (0..n.saturating_sub(1))
-            .map(|k| 0.5 * (t[k + 1] - t[k]) * (z[k] * z[k] + z[k + 1] * z[k + 1]))
-            .sum(),
-    })
-}
-
-/// Responses at a design and at its perturbations.
-pub struct Sensitivities {
-    /// Perturbation of each design variable.
-    pub steps: Vec<f64>,
-    pub central: bool,
-    /// One response per scenario at the design.
-    pub nominal: Vec<Trajectory>,
-    /// Per scenario, per variable (and per sign, + then -, if central).
-    pub perturbed: Vec<Trajectory>,
-}
-
-impl Sensitivities {
-    /// The response of scenario `s` with variable `j` perturbed by `+h_j` (or `-h_j`).
-    fn perturbed(&self, s: usize, j: usize, minus: bool) -> &Trajectory {
-        let q = self.steps.len();
-        if self.central {
-            &self.perturbed[s * 2 * q + 2 * j + minus as usize]
-        } else {
-            &self.perturbed[s * q + j]
-        }
-    }
-
-    /// `d F / d kappa_j` of a functional `F` of the response of scenario `s`.
-    pub fn derivative_of(
-        &self,
-        s: usize,
-        j: usize,
-        f: impl Fn(&Trajectory) -> Result<f64, String>,
-    ) -> Result<f64, String> {
-        let h = self.steps[j];
-        Ok(if self.central {
-            (f(self.perturbed(s, j, false))? - f(self.perturbed(s, j, true))?) / (2.0 * h)
-        } else {
-            (f(self.perturbed(s, j, false))? - f(&self.nominal[s])?) / h
-        })
-    }
-
-    /// `d signal / d kappa_j` of scenario `s` at sample `k`.
-    pub fn derivative_at(&self, s: usize, signal: &SignalRef, j: usize, k: usize) -> Result<f64, String> {
-        let column = self.nominal[s]
-            .index(&signal.column)
-            .ok_or_else(|| format!("no signal '{}' in the closed-loop response", signal.column))?;
-        self.derivative_of(s, j, |t| Ok(signal_at(t, column, signal.rate, k)))
-    }
-
-    /// `d signal / d kappa_j` on the grid of scenario `s`.
-    pub fn derivative(&self, s: usize, signal: &SignalRef, j: usize) -> Result<Vec<f64>, String> {
-        let n = self.nominal[s].len() - signal.rate as usize;
-        (0..n).map(|k| self.derivative_at(s, signal, j, k)).collect()
-    }
-}
-
-/// Simulates the problem's scenarios with any design.
+/// Simulates the problem's scenarios with any design: the FMU's [`DesignFunction`].
 pub struct Evaluator<'a> {
     problem: &'a Problem,
     fmu: &'a Fmu,
     /// Per scenario: runs on its variant's linearization instead of the FMU.
     linear: Vec<bool>,
+    /// Where the FMU's simulations and linearizations run.
+    runner: Arc<dyn Runner + 'a>,
     models: Models<'a>,
     /// One per frequency-domain or stability constraint and variant.
     lti: Vec<LtiCheck>,
     /// The output objective's terms: index among the linearization's outputs, weight.
     objective_output: Vec<(usize, f64)>,
-    /// How the FMU is simulated.
-    interface: Interface,
-    pool: Mutex<Vec<Instance>>,
-    /// Isolated mode: the FMU runs in these worker processes, never in this one.
-    workers: Option<Arc<Workers>>,
     simulations: AtomicUsize,
 }
 
@@ -175,20 +59,36 @@ impl<'a> Evaluator<'a> {
         linear: bool,
         isolation: Option<Isolation>,
     ) -> Result<Self, String> {
-        let mut ev = Self::plain(problem, fmu)?;
-        if let Some(isolation) = isolation {
-            let workers = Arc::new(Workers::new(isolation, problem, fmu));
-            ev.models = Models::new(
-                fmu,
-                &problem.variants,
-                &problem.frozen_states,
-                Some(workers.clone()),
-            );
-            ev.workers = Some(workers);
-        }
-        if linear {
-            ev.linear = vec![true; problem.scenarios.len()];
-        }
+        let runner: Arc<dyn Runner + 'a> = match isolation {
+            Some(isolation) => {
+                check_names(problem, fmu)?;
+                Arc::new(Workers::new(isolation, problem, fmu))
+            }
+            None => Arc::new(InProcess::new(problem, fmu)?),
+        };
+        Self::with_runner(problem, fmu, linear, runner)
+    }
+
+    /// The evaluator whose FMU work runs on `runner` (which has checked the problem's
+    /// names against the FMU).
+    pub fn with_runner(
+        problem: &'a Problem,
+        fmu: &'a Fmu,
+        linear: bool,
+        runner: Arc<dyn Runner + 'a>,
+    ) -> Result<Self, String> {
+        let mut ev = Evaluator {
+            problem,
+            fmu,
+            linear: (problem.scenarios.iter())
+                .map(|s| linear || s.linearized)
+                .collect(),
+            models: Models::new(fmu, runner.clone()),
+            runner,
+            lti: Vec::new(),
+            objective_output: Vec::new(),
+            simulations: AtomicUsize::new(0),
+        };
         let c = &problem.controller;
         let file = fmu.path().display();
         let kappa0 = problem.space.get(c);
@@ -210,88 +110,10 @@ impl<'a> Evaluator<'a> {
         Ok(ev)
     }
 
-    /// Simulations and linearizations only, in-process: what an isolated worker runs.
-    pub(super) fn plain(problem: &'a Problem, fmu: &'a Fmu) -> Result<Self, String> {
-        let md = fmu.description();
-        let has = |name: &str, causality: &str| md.variable(name).is_some_and(|v| v.causality == causality);
-        let c = &problem.controller;
-        let file = fmu.path().display();
-        for u in &c.controls {
-            if !has(u, "input") {
-                return Err(format!("controller: control '{u}' is not an input of {file}"));
-            }
-        }
-        for y in c.regulated.iter().chain(&c.measured) {
-            if !has(y, "output") {
-                return Err(format!("controller: '{y}' is not an output of {file}"));
-            }
-        }
-        let text = |name: &str| md.variable(name).is_some_and(|v| v.var_type == VarType::String);
-        if let Some(y) = c.regulated.iter().chain(&c.measured).find(|y| text(y)) {
-            return Err(format!(
-                "controller: '{y}' of {file} is a String; a controller reads numbers"
-            ));
-        }
-        for s in &problem.scenarios {
-            for e in &s.envelopes {
-                let col = &e.signal.column;
-                if text(col) {
-                    return Err(format!(
-                        "scenario '{}': envelope signal '{col}' of {file} is a String; an envelope needs a number",
-                        s.name
-                    ));
-                }
-                if !(has(col, "output") || c.controls.contains(col)) {
-                    return Err(format!(
-                        "scenario '{}': envelope signal '{col}' is neither an output of {file} nor a control",
-                        s.name
-                    ));
-                }
-            }
-        }
-        if !problem.frozen_states.is_empty() {
-            let states = crate::linearize::state_names(md).map_err(|e| format!("{file}: {e}"))?;
-            if let Some(s) = problem.frozen_states.iter().find(|s| !states.contains(s)) {
-                return Err(format!("plant.frozen_states: '{s}' is not a state of {file}"));
-            }
-        }
-        for (name, _) in problem.space.parameters(&problem.space.get(c)) {
-            if !has(name, "parameter") {
-                return Err(format!("plant.design: '{name}' is not a parameter of {file}"));
-            }
-        }
-        let interface = problem.interface.choose(md).map_err(|e| format!("{file}: {e}"))?;
-        Ok(Evaluator {
-            problem,
-            fmu,
-            interface,
-            linear: problem.scenarios.iter().map(|s| s.linearized).collect(),
-            models: Models::new(fmu, &problem.variants, &problem.frozen_states, None),
-            lti: Vec::new(),
-            objective_output: Vec::new(),
-            pool: Mutex::new(Vec::new()),
-            workers: None,
-            simulations: AtomicUsize::new(0),
-        })
-    }
-
-    /// The linearization of `variant` with the designed `parameters` (an isolated
-    /// worker's answer).
-    pub(super) fn linearization(
-        &self,
-        variant: &str,
-        parameters: &[(&str, f64)],
-    ) -> Result<Linearization, String> {
-        if !self.problem.variants.contains_key(variant) {
-            return Err(format!("no plant variant '{variant}'"));
-        }
-        Ok(self.models.get(variant, parameters)?.linearization().clone())
-    }
-
     /// Worker processes started and lost (crashed, or killed after the timeout), in
     /// isolated mode.
     pub fn workers(&self) -> Option<(usize, usize)> {
-        self.workers.as_ref().map(|w| w.counts())
+        self.runner.workers()
     }
 
     /// The designed FMU parameters of `kappa`.
@@ -309,62 +131,57 @@ impl<'a> Evaluator<'a> {
         self.simulations.load(Ordering::Relaxed)
     }
 
-    fn controller(&self, kappa: &[f64]) -> Controller {
-        let mut c = self.problem.controller.clone();
-        self.problem.space.set(&mut c, kappa);
-        c
-    }
-
     /// The closed-loop response of scenario `s` with design `kappa`.
     pub fn simulate(&self, s: usize, kappa: &[f64]) -> Result<Trajectory, String> {
+        let mut one = self.responses(vec![(s, kappa.to_vec())])?;
+        Ok(one.pop().expect("one response"))
+    }
+
+    /// The response of scenario `s` on its variant's linearization, with design `kappa`.
+    fn simulate_linear(&self, s: usize, kappa: &[f64]) -> Result<Trajectory, String> {
         let scenario = &self.problem.scenarios[s];
-        let controller = self.controller(kappa);
-        let md = self.fmu.description();
+        let controller = self.problem.controller_at(kappa);
         let drive = Drive {
             inputs: scenario.inputs.clone(),
             controller: Some((&controller, scenario.references.clone())),
             ..Drive::default()
         };
-        let parameters = self.parameters(kappa);
-        if self.linear[s] {
-            let model = self.models.get(&scenario.variant, &parameters)?;
-            let mut plant = model.plant();
-            self.simulations.fetch_add(1, Ordering::Relaxed);
-            return run(&mut plant, md, &scenario.setup, &drive)
-                .map_err(|f| format!("scenario '{}' (linear): {}", scenario.name, f.error));
-        }
-        if let Some(workers) = &self.workers {
-            self.simulations.fetch_add(1, Ordering::Relaxed);
-            return workers.simulate(s, &scenario.name, kappa);
-        }
-        let mut setup = scenario.setup.clone();
-        if !parameters.is_empty() {
-            setup.start_values = self.models.start_values(&scenario.variant, &parameters);
-        }
-        let taken = self.pool.lock().unwrap_or_else(|e| e.into_inner()).pop();
-        let (mut inst, fresh) = match taken {
-            Some(i) => (i, false),
-            None => (
-                self.fmu
-                    .instantiate(self.interface.kind(), "design")
-                    .map_err(|e| e.to_string())?,
-                true,
-            ),
+        let model = self.model(&scenario.variant, kappa)?;
+        let mut plant = model.plant();
+        run(&mut plant, self.fmu.description(), &scenario.setup, &drive)
+            .map_err(|f| format!("scenario '{}' (linear): {}", scenario.name, f.error))
+    }
+
+    /// The closed-loop responses of `jobs` (scenario, design), in job order: the FMU's
+    /// in one batch on the runner, the linearized ones here beside it. The first error
+    /// in job order is the error.
+    fn responses(&self, jobs: Vec<(usize, Vec<f64>)>) -> Result<Vec<Trajectory>, String> {
+        self.simulations.fetch_add(jobs.len(), Ordering::Relaxed);
+        let (linear, fmu): (Vec<usize>, Vec<usize>) = (0..jobs.len()).partition(|&i| self.linear[jobs[i].0]);
+        let batch: Vec<Job> = (fmu.iter())
+            .map(|&i| Job::Simulate {
+                scenario: jobs[i].0,
+                kappa: jobs[i].1.clone(),
+            })
+            .collect();
+        let on_linear = || {
+            (linear.par_iter())
+                .map(|&i| self.simulate_linear(jobs[i].0, &jobs[i].1))
+                .collect::<Vec<_>>()
         };
-        let result = simulate(
-            &mut inst,
-            md,
-            &setup,
-            &drive,
-            &self.interface,
-            fresh,
-            &mut |_, _, _| {},
-        )
-        .map(|(traj, _)| traj)
-        .map_err(|f| f.error.to_string());
-        self.simulations.fetch_add(1, Ordering::Relaxed);
-        self.pool.lock().unwrap_or_else(|e| e.into_inner()).push(inst);
-        result.map_err(|e| format!("scenario '{}': {e}", scenario.name))
+        let (on_fmu, on_linear) = match (batch.is_empty(), linear.is_empty()) {
+            (false, false) => rayon::join(|| self.runner.run(&batch), on_linear),
+            (false, true) => (self.runner.run(&batch), Vec::new()),
+            _ => (Vec::new(), on_linear()),
+        };
+        let mut out: Vec<Option<Result<Trajectory, String>>> = (0..jobs.len()).map(|_| None).collect();
+        for (&i, r) in fmu.iter().zip(on_fmu) {
+            out[i] = Some(r.and_then(|done| done.trajectory()));
+        }
+        for (&i, r) in linear.iter().zip(on_linear) {
+            out[i] = Some(r);
+        }
+        out.into_iter().map(|r| r.expect("every job ran")).collect()
     }
 
     /// The smooth objective at `kappa` (from the responses, or the output objective),
@@ -443,7 +260,7 @@ impl<'a> Evaluator<'a> {
 
     /// The frequency-domain and stability constraints at `kappa`.
     fn lti_values(&self, kappa: &[f64]) -> Result<Vec<LtiValue>, String> {
-        let c = self.controller(kappa);
+        let c = self.problem.controller_at(kappa);
         self.lti
             .par_iter()
             .map(|chk| {
@@ -487,7 +304,7 @@ impl<'a> Evaluator<'a> {
     /// parameters the same matrix gradients along the central difference of the
     /// linearized closed loop (see [`LtiCheck::pieces`]).
     pub fn lti_pieces(&self, kappa: &[f64]) -> Result<Vec<Vec<Piece>>, String> {
-        let c = self.controller(kappa);
+        let c = self.problem.controller_at(kappa);
         let steps = self.parameter_steps(kappa);
         // Every perturbed linearization once, in parallel, before the checks share them.
         let mut variants: Vec<&str> = self.lti.iter().map(|chk| chk.variant.as_str()).collect();
@@ -530,7 +347,7 @@ impl<'a> Evaluator<'a> {
     /// What the report plots for every frequency-domain or stability constraint at `kappa`,
     /// as `(constraint name, variant, curve)`.
     pub fn lti_curves(&self, kappa: &[f64]) -> Result<Vec<(String, String, LtiCurve)>, String> {
-        let c = self.controller(kappa);
+        let c = self.problem.controller_at(kappa);
         self.lti
             .iter()
             .map(|chk| {
@@ -548,10 +365,7 @@ impl<'a> Evaluator<'a> {
     /// Responses and constraint values of every scenario at `kappa`.
     pub fn evaluate(&self, kappa: &[f64]) -> Result<Point, String> {
         let n = self.problem.scenarios.len();
-        let responses = (0..n)
-            .into_par_iter()
-            .map(|s| self.simulate(s, kappa))
-            .collect::<Result<Vec<_>, _>>()?;
+        let responses = self.responses((0..n).map(|s| (s, kappa.to_vec())).collect())?;
         self.point(kappa, responses)
     }
 
@@ -571,25 +385,17 @@ impl<'a> Evaluator<'a> {
         let (ns, q) = (self.problem.scenarios.len(), kappa.len());
         let central = self.problem.options.central_differences;
         let signs: &[f64] = if central { &[1.0, -1.0] } else { &[1.0] };
-        let mut jobs: Vec<(usize, Option<(usize, f64)>)> = (0..ns).map(|s| (s, None)).collect();
+        let mut jobs: Vec<(usize, Vec<f64>)> = (0..ns).map(|s| (s, kappa.to_vec())).collect();
         for s in 0..ns {
             for j in 0..q {
                 for &sign in signs {
-                    jobs.push((s, Some((j, sign))));
+                    let mut k = kappa.to_vec();
+                    k[j] += sign * self.step(kappa[j]);
+                    jobs.push((s, k));
                 }
             }
         }
-        let results = jobs
-            .par_iter()
-            .map(|&(s, pert)| {
-                let mut k = kappa.to_vec();
-                if let Some((j, sign)) = pert {
-                    k[j] += sign * self.step(kappa[j]);
-                }
-                self.simulate(s, &k)
-            })
-            .collect::<Result<Vec<_>, _>>()?;
-        let mut results = results.into_iter();
+        let mut results = self.responses(jobs)?.into_iter();
         let nominal: Vec<Trajectory> = results.by_ref().take(ns).collect();
         Ok(Sensitivities {
             steps: kappa.iter().map(|&k| self.step(k)).collect(),
@@ -672,5 +478,21 @@ impl<'a> Evaluator<'a> {
             });
         }
         Ok((point, pieces))
+    }
+}
+
+impl DesignFunction for Evaluator<'_> {
+    type Point = Point;
+
+    fn evaluate(&self, kappa: &[f64]) -> Result<Point, String> {
+        Evaluator::evaluate(self, kappa)
+    }
+
+    fn linearize(&self, kappa: &[f64]) -> Result<(Point, Vec<Piece>), String> {
+        Evaluator::linearize(self, kappa)
+    }
+
+    fn simulations(&self) -> usize {
+        Evaluator::simulations(self)
     }
 }

@@ -229,7 +229,7 @@ pub fn write_design_report(dir: &Path, title: &str, result: &Value, plots: &[Str
         body.push_str(&figure(dir, name)?);
     }
     let path = dir.join("report.html");
-    super::report::write_atomic(&path, page(title, &body).as_bytes())
+    crate::files::write_atomic(&path, page(title, &body).as_bytes())
 }
 
 /// Writes `report.html` in `dir` for a sweep: its table (`csv`, the text of `sweep.csv`)
@@ -252,7 +252,7 @@ pub fn write_sweep_report(dir: &Path, title: &str, csv: &str) -> Result<(), Stri
     body.push_str("<h2>Every start of every cell</h2>\n");
     body.push_str(&table(&header, &rows));
     let path = dir.join("report.html");
-    super::report::write_atomic(&path, page(title, &body).as_bytes())
+    crate::files::write_atomic(&path, page(title, &body).as_bytes())
 }
 
 #[cfg(test)]

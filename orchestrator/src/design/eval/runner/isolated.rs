@@ -6,13 +6,17 @@
 //! talking over a Unix socket on its stdin and stdout: frames of a little-endian `u32`
 //! length and a postcard-encoded [`Request`] or [`Reply`]. Numbers travel as their bits,
 //! so isolated and in-process runs give the same results. The first request is `Hello`
-//! with the problem file's path and text and the parent's unpacked FMU directory (a worker
+//! with the problem file's path and text, how the problem run derives from it (the
+//! worst-case search's problems), and the parent's unpacked FMU directory (a worker
 //! that crashes leaves no files behind); the worker then answers one request at a time,
 //! ignores SIGINT (the parent decides when a run ends) and exits when the socket closes
 //! or its parent is gone.
 
-use super::evaluate::Evaluator;
-use super::problem::Problem;
+use super::in_process::InProcess;
+use super::job::{Done, Job, Runner};
+use crate::design::problem::Problem;
+use crate::design::problem::derived::derive;
+use crate::design::problem::worst_case::Derived;
 use crate::fmu::Fmu;
 use crate::linearize::Linearization;
 use crate::trajectory::Trajectory;
@@ -46,6 +50,8 @@ enum Request {
     Hello {
         problem: PathBuf,
         text: String,
+        /// How the problem run derives from the file's, if it does.
+        derived: Option<Derived>,
         unpacked: PathBuf,
     },
     Simulate {
@@ -174,10 +180,13 @@ fn signal_name(signal: i32) -> &'static str {
     }
 }
 
-/// A pool of worker processes for one problem, shared by the threads of a run.
+/// A pool of worker processes for one problem, shared by the threads of a run: the
+/// isolated [`Runner`].
 pub struct Workers {
     isolation: Isolation,
     hello: Request,
+    /// The scenarios' names, for messages.
+    scenarios: Vec<String>,
     idle: Mutex<Vec<Worker>>,
     started: AtomicUsize,
     lost: AtomicUsize,
@@ -191,8 +200,10 @@ impl Workers {
             hello: Request::Hello {
                 problem: problem.path.clone(),
                 text: problem.source.clone(),
+                derived: problem.derived.clone(),
                 unpacked: fmu.unpacked().to_path_buf(),
             },
+            scenarios: problem.scenarios.iter().map(|s| s.name.clone()).collect(),
             idle: Mutex::new(Vec::new()),
             started: AtomicUsize::new(0),
             lost: AtomicUsize::new(0),
@@ -252,9 +263,12 @@ impl Workers {
             Err(lost) => Err(Err(self.describe(lost))),
         }
     }
+}
 
-    /// The closed-loop response of scenario `scenario` (named `name`) with design `kappa`.
-    pub fn simulate(&self, scenario: usize, name: &str, kappa: &[f64]) -> Result<Trajectory, String> {
+impl Runner for Workers {
+    /// The closed-loop response of scenario `scenario` with design `kappa`.
+    fn simulate(&self, scenario: usize, kappa: &[f64]) -> Result<Trajectory, String> {
+        let name = self.scenarios.get(scenario).map_or("?", String::as_str);
         let request = Request::Simulate {
             scenario,
             kappa: kappa.to_vec(),
@@ -268,10 +282,10 @@ impl Workers {
     }
 
     /// The linearization of `variant` with the designed `parameters`.
-    pub fn linearize(&self, variant: &str, parameters: &[(&str, f64)]) -> Result<Linearization, String> {
+    fn linearize(&self, variant: &str, parameters: &[(String, f64)]) -> Result<Linearization, String> {
         let request = Request::Linearize {
             variant: variant.to_owned(),
-            parameters: parameters.iter().map(|(n, v)| ((*n).to_owned(), *v)).collect(),
+            parameters: parameters.to_vec(),
         };
         match self.call(&request) {
             Ok(Reply::Linearization(l)) => Ok(*l),
@@ -282,6 +296,10 @@ impl Workers {
             Err(Err(e)) => Err(format!("linearizing variant '{variant}': {e}")),
         }
     }
+
+    fn workers(&self) -> Option<(usize, usize)> {
+        Some(self.counts())
+    }
 }
 
 /// The worker's side: answers requests on `input` and `output` until the stream ends.
@@ -290,12 +308,17 @@ pub fn serve(mut input: impl Read, mut output: impl Write) -> Result<(), String>
     let Some(Request::Hello {
         problem,
         text,
+        derived,
         unpacked,
     }) = read_frame(&mut input).map_err(io)?
     else {
         return Err("worker: the first request must be Hello".into());
     };
     let opened = Problem::from_text(&problem, &text).and_then(|p| {
+        let p = match &derived {
+            Some(how) => derive(&p, how)?,
+            None => p,
+        };
         let fmu = Fmu::open_unpacked(&p.fmu, &unpacked).map_err(|e| e.to_string())?;
         Ok((p, fmu))
     });
@@ -303,23 +326,24 @@ pub fn serve(mut input: impl Read, mut output: impl Write) -> Result<(), String>
         Ok(x) => x,
         Err(e) => return write_frame(&mut output, &Reply::Error(e)).map_err(io),
     };
-    let ev = match Evaluator::plain(&problem, &fmu) {
-        Ok(ev) => ev,
+    let runner = match InProcess::new(&problem, &fmu) {
+        Ok(runner) => runner,
         Err(e) => return write_frame(&mut output, &Reply::Error(e)).map_err(io),
     };
     write_frame(&mut output, &Reply::Ready).map_err(io)?;
     while let Some(request) = read_frame::<Request>(&mut input).map_err(io)? {
-        let reply = match request {
-            Request::Simulate { scenario, kappa } if scenario < problem.scenarios.len() => ev
-                .simulate(scenario, &kappa)
-                .map_or_else(Reply::Error, Reply::Trajectory),
-            Request::Simulate { scenario, .. } => Reply::Error(format!("worker: no scenario {scenario}")),
-            Request::Linearize { variant, parameters } => {
-                let parameters: Vec<(&str, f64)> = parameters.iter().map(|(n, v)| (n.as_str(), *v)).collect();
-                ev.linearization(&variant, &parameters)
-                    .map_or_else(Reply::Error, |l| Reply::Linearization(Box::new(l)))
+        let job = match request {
+            Request::Simulate { scenario, .. } if scenario >= problem.scenarios.len() => {
+                Err(format!("worker: no scenario {scenario}"))
             }
-            Request::Hello { .. } => Reply::Error("worker: Hello twice".into()),
+            Request::Simulate { scenario, kappa } => Ok(Job::Simulate { scenario, kappa }),
+            Request::Linearize { variant, parameters } => Ok(Job::Linearize { variant, parameters }),
+            Request::Hello { .. } => Err("worker: Hello twice".into()),
+        };
+        let reply = match job.and_then(|job| runner.run_one(&job)) {
+            Ok(Done::Trajectory(t)) => Reply::Trajectory(t),
+            Ok(Done::Linearization(l)) => Reply::Linearization(l),
+            Err(e) => Reply::Error(e),
         };
         write_frame(&mut output, &reply).map_err(io)?;
     }

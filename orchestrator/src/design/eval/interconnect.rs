@@ -23,43 +23,13 @@
 //!
 //! with `L = (I - K D22~)^-1` and `R = I + D22~ M` (from `dM = L dK R`).
 
-use super::space::DesignSpace;
 use crate::controller::Controller;
+use crate::design::problem::lti_constraint::{Input, Output};
+use crate::design::problem::space::DesignSpace;
 use crate::linearize::Linearization;
 use crate::norms::MatrixGradient;
 use crate::statespace::StateSpace;
 use nalgebra::DMatrix;
-
-/// An exogenous input of a closed-loop transfer.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Input {
-    /// The reference of regulated output `i`.
-    Reference(usize),
-    /// FMU input `i` of the linearization (not a control): a disturbance.
-    Disturbance(usize),
-    /// Additive at the plant input of control `j` (loop broken at the plant input).
-    PlantInput(usize),
-    /// Additive on the controller's reading of channel `i` of `[z; y]` (loop broken at
-    /// the plant output; sensor noise).
-    ReadNoise(usize),
-}
-
-/// A performance output of a closed-loop transfer.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Output {
-    /// FMU output `i` of the linearization.
-    Plant(usize),
-    /// Control `j` as the controller computes it.
-    Control(usize),
-    /// Control `j` as the plant receives it (controller output plus plant-input injection).
-    PlantInput(usize),
-    /// Tracking error `r_i - z_i`.
-    Error(usize),
-    /// Channel `i` of `[z; y]` as the plant produces it.
-    Read(usize),
-    /// Channel `i` of `[z; y]` as the controller reads it (with the read noise).
-    ReadNoisy(usize),
-}
 
 /// The generalized plant of one transfer (before the controller is connected).
 #[derive(Clone, Debug, PartialEq)]

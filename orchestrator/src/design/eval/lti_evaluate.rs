@@ -6,12 +6,12 @@
 //! is unstable they are infinite (the line search then rejects the step), and asking for
 //! their pieces there is an error, since the norm has no gradient.
 
-use super::evaluate::Piece;
-use super::interconnect::{ClosedLoop, Generalized, Input, Output};
-use super::lti_constraint::{InputName, LtiConstraint, LtiKind, OutputName};
-use super::problem::Options;
-use super::space::DesignSpace;
+use super::interconnect::{ClosedLoop, Generalized};
 use crate::controller::Controller;
+use crate::design::problem::lti_constraint::{Input, InputName, LtiConstraint, LtiKind, Output, OutputName};
+use crate::design::problem::space::DesignSpace;
+use crate::design::settings::Options;
+use crate::design::solver::function::Piece;
 use crate::linearize::Linearization;
 use crate::norms::hinf::{self, Band};
 use crate::norms::{MatrixGradient, abscissa, h2};

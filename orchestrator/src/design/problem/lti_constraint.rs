@@ -11,7 +11,6 @@
 //! Violations, all `<= 0` when met: abscissa `alpha(A_cl) - bound`; H-infinity
 //! `peak / bound - 1`; H2 `||W T F||_2 / bound - 1`; variance `E[z^T W z] / bound - 1`.
 
-use super::interconnect::{Input, Output};
 use crate::controller::Controller;
 use crate::norms::hinf::Band;
 use crate::statespace::StateSpace;
@@ -19,6 +18,37 @@ use nalgebra::DMatrix;
 use serde::Deserialize;
 
 /// `[[abscissa]]`: `alpha(A_cl) <= bound` (1/s).
+/// An exogenous input of a closed-loop transfer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Input {
+    /// The reference of regulated output `i`.
+    Reference(usize),
+    /// FMU input `i` of the linearization (not a control): a disturbance.
+    Disturbance(usize),
+    /// Additive at the plant input of control `j` (loop broken at the plant input).
+    PlantInput(usize),
+    /// Additive on the controller's reading of channel `i` of `[z; y]` (loop broken at
+    /// the plant output; sensor noise).
+    ReadNoise(usize),
+}
+
+/// A performance output of a closed-loop transfer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Output {
+    /// FMU output `i` of the linearization.
+    Plant(usize),
+    /// Control `j` as the controller computes it.
+    Control(usize),
+    /// Control `j` as the plant receives it (controller output plus plant-input injection).
+    PlantInput(usize),
+    /// Tracking error `r_i - z_i`.
+    Error(usize),
+    /// Channel `i` of `[z; y]` as the plant produces it.
+    Read(usize),
+    /// Channel `i` of `[z; y]` as the controller reads it (with the read noise).
+    ReadNoisy(usize),
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AbscissaSpec {

@@ -4,9 +4,9 @@
 //! `s_k >= |c_k + a_k . h|`, `sum_k w_k s_k <= upper`); the worst-case search walks it
 //! by hit-and-run and along rays to its boundary.
 
-use super::l1_constraint::L1Constraint;
-use super::linear_constraint::LinearConstraint;
 use super::qp::{SparseRow, constraint_matrix, tight_settings};
+use crate::design::problem::l1_constraint::L1Constraint;
+use crate::design::problem::linear_constraint::LinearConstraint;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
 

@@ -11,13 +11,13 @@
 //! 4. the largest value found, with its evidence: how many local searches ran and how many
 //!    ended within 0.1% of it.
 
-use super::WorstCase;
-use super::subproblems::{fault_order, search_problem};
-use crate::design::evaluate::Evaluator;
-use crate::design::feasible_set::FeasibleSet;
-use crate::design::isolation::Isolation;
-use crate::design::optimizer::optimize_from;
+use crate::design::drivers::optimize::optimize_from;
+use crate::design::eval::Evaluator;
+use crate::design::eval::runner::Isolation;
 use crate::design::problem::Problem;
+use crate::design::problem::derived::{derive, fault_order};
+use crate::design::problem::worst_case::{Derived, WorstCase};
+use crate::design::solver::feasible_set::FeasibleSet;
 use crate::fmu::Fmu;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -125,7 +125,12 @@ impl Search<'_> {
     /// of earlier rounds (in the order of `worst_case.parameters`), each a candidate.
     pub fn worst(&self, kappa: &[f64], known: &[Vec<f64>], round: usize) -> Result<Found, String> {
         let wc = self.wc;
-        let p = search_problem(self.base, wc, kappa)?;
+        let p = derive(
+            self.base,
+            &Derived::Search {
+                design: kappa.to_vec(),
+            },
+        )?;
         let ev = Evaluator::build(&p, self.fmu, false, self.isolation.clone())?;
         let order = fault_order(&p, wc);
         let to_search = |f: &[f64]| -> Vec<f64> { order.iter().map(|&k| f[k]).collect() };

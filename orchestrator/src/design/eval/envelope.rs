@@ -1,7 +1,7 @@
 //! Envelope violations on sampled responses, and the samples that enter the tangent
 //! program (seed 002, section 3.2: active times plus near-active extrema).
 
-use super::problem::{Envelope, SignalRef};
+use crate::design::problem::{Envelope, SignalRef};
 use crate::trajectory::Trajectory;
 
 /// The values of a constrained signal on the grid: the column itself, or its

@@ -9,7 +9,7 @@
 //! clamped to the variable's bounds.
 
 use super::lti_constraint::LtiConstraint;
-use super::problem::Problem;
+use super::space::DesignSpace;
 use serde::Deserialize;
 
 /// `[sweep]` as written.
@@ -50,7 +50,7 @@ pub struct ReferenceSpec {
 /// A swept bound, its constraint resolved.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Axis {
-    /// Index into [`Problem::lti`].
+    /// Index into `Problem::lti`.
     pub constraint: usize,
     pub name: String,
     pub values: Vec<f64>,
@@ -94,7 +94,7 @@ fn axis(spec: &AxisSpec, lti: &[LtiConstraint], key: &str) -> Result<Axis, Strin
     if let Some(v) = spec.values.iter().find(|v| !v.is_finite()) {
         return Err(format!("{key}.values: every bound must be finite, not {v}"));
     }
-    let abscissa = lti[constraint].kind == super::LtiKind::Abscissa;
+    let abscissa = lti[constraint].kind == super::lti_constraint::LtiKind::Abscissa;
     if !abscissa && let Some(v) = spec.values.iter().find(|&&v| v <= 0.0) {
         return Err(format!("{key}.values: a norm bound must be positive, not {v}"));
     }
@@ -168,24 +168,21 @@ impl Sweep {
             .collect()
     }
 
-    /// The base problem with the bounds of `cell`.
-    pub fn problem(&self, base: &Problem, cell: &Cell) -> Problem {
-        let mut p = base.clone();
-        p.lti[self.x.constraint].bound = cell.x;
+    /// Sets the bounds of `cell` on the problem's frequency-domain constraints `lti`.
+    pub fn apply(&self, lti: &mut [LtiConstraint], cell: &Cell) {
+        lti[self.x.constraint].bound = cell.x;
         if let (Some(s), Some(v)) = (&self.series, cell.series) {
-            p.lti[s.constraint].bound = v;
+            lti[s.constraint].bound = v;
         }
-        p
     }
 
     /// The `k`-th start from the problem's start `kappa0`.
-    pub fn start(&self, problem: &Problem, kappa0: &[f64], k: usize) -> Vec<f64> {
+    pub fn start(&self, space: &DesignSpace, kappa0: &[f64], k: usize) -> Vec<f64> {
         if k == 0 {
             return kappa0.to_vec();
         }
         let mut rng = fastrand::Rng::with_seed(self.seed.wrapping_add(k as u64));
-        problem
-            .space
+        space
             .vars
             .iter()
             .zip(kappa0)

@@ -11,8 +11,8 @@
 //! with `c_i = phi_i - f - mu g+` for soft pieces (objective branch of the progress
 //! function (16)) and `c_i = phi_i - g+` for hard ones (constraint branch).
 
-use super::evaluate::Piece;
 use super::feasible_set::StepConstraints;
+use super::function::Piece;
 use super::qp::{SparseRow, constraint_matrix, tight_settings};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
@@ -158,8 +158,8 @@ pub fn solve(
 #[cfg(test)]
 mod tests {
     use super::super::feasible_set::FeasibleSet;
-    use super::super::l1_constraint::L1Constraint;
     use super::*;
+    use crate::design::problem::l1_constraint::L1Constraint;
 
     fn rows() -> Vec<Row> {
         vec![

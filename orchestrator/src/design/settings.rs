@@ -1,0 +1,76 @@
+//! `[options]`: the settings of Algorithm 1 (seed 002) and of the sensitivities and
+//! tangent pieces it reads, all with defaults.
+
+use serde::Deserialize;
+
+/// `[options]` of the algorithm (seed 002, Algorithm 1), all with defaults.
+#[derive(Clone, Debug, Deserialize, serde::Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct Options {
+    /// Iteration cap.
+    pub max_iterations: usize,
+    /// mu of the progress function (16).
+    pub mu: f64,
+    /// Armijo backtracking factor beta.
+    pub beta: f64,
+    /// Armijo sufficient-decrease fraction gamma.
+    pub gamma: f64,
+    /// Initial quadratic weight delta of the tangent program (22).
+    pub delta: f64,
+    /// Stop when the tangent step is shorter than `step_tolerance * (1 + |kappa|)`.
+    pub step_tolerance: f64,
+    /// Stop when the predicted decrease is smaller than this.
+    pub model_tolerance: f64,
+    /// Central instead of forward differences for the trajectory sensitivities.
+    pub central_differences: bool,
+    /// Local maxima of each envelope's violation kept in the tangent program.
+    pub samples_per_envelope: usize,
+    /// Local peaks of each H-infinity constraint kept beside the peak (nearly active
+    /// frequencies).
+    pub peaks_per_band: usize,
+    /// Leading closed-loop modes of each abscissa constraint kept in the tangent program.
+    pub modes_per_abscissa: usize,
+    /// The quadratic term of the tangent program: `"identity"` (`delta I`, seed 002) or
+    /// `"bfgs"` (`delta I + B`, `B` a damped BFGS estimate of the curvature of the
+    /// tangent model's Lagrangian, for smooth problems with many variables).
+    pub metric: Metric,
+    /// The stages run in order, each starting from the previous one's result:
+    /// `"linear"` (the FMU's linearization per variant) and `"nonlinear"` (the FMU).
+    pub stages: Vec<Stage>,
+}
+
+/// The quadratic term of the tangent program.
+#[derive(Clone, Copy, Debug, Deserialize, serde::Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum Metric {
+    Identity,
+    Bfgs,
+}
+
+/// What a design stage simulates.
+#[derive(Clone, Copy, Debug, Deserialize, serde::Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum Stage {
+    Linear,
+    Nonlinear,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            max_iterations: 300,
+            mu: 1.0,
+            beta: 0.5,
+            gamma: 0.1,
+            delta: 1.0,
+            step_tolerance: 1e-8,
+            model_tolerance: 1e-12,
+            central_differences: false,
+            samples_per_envelope: 12,
+            peaks_per_band: 8,
+            modes_per_abscissa: 4,
+            metric: Metric::Identity,
+            stages: vec![Stage::Nonlinear],
+        }
+    }
+}
