@@ -5,7 +5,7 @@
 //! eight abscissas), median of 20 evaluations.
 
 use fmusyn_tests::{fmu, workspace};
-use orchestrator::design::{Evaluator, Problem, optimize_from};
+use orchestrator::design::{Evaluated, Evaluator, Problem, optimize_from};
 use orchestrator::fmu::Fmu;
 use std::path::Path;
 use std::sync::atomic::AtomicBool;

@@ -8,7 +8,7 @@
 //! closed-loop simulation of a scenario.
 
 use fmusyn_tests::{LAUNCHER_EXTRA_CONSTRAINTS, fmu, workspace};
-use orchestrator::design::{Checkpoint, Evaluator, Optimizer, Outcome, Problem, feasible_set};
+use orchestrator::design::{Checkpoint, Evaluated, Evaluator, Optimizer, Outcome, Problem, feasible_set};
 use orchestrator::fmu::Fmu;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;

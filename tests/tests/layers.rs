@@ -1,6 +1,7 @@
 //! The orchestrator's import rules, read from its source: no circle of files importing
 //! each other anywhere, the design layers importing one way only (settings, problem,
-//! solver, eval, report, drivers), and a solver that never sees an FMU.
+//! solver, eval, report, drivers), a solver that never sees an FMU, and typed errors
+//! across the folders (anyhow only in the binary).
 //!
 //! A file imports another when it names a path into it (`use crate::a::b::C`,
 //! `super::x::y`, or such a path inline); a path to an item re-exported by a `mod.rs`
@@ -350,6 +351,61 @@ fn the_solver_never_sees_an_fmu() {
         }
     }
     assert!(seen >= 6, "the solver's files are found");
+}
+
+/// The signatures of a file's `pub fn`s (not `pub(super)` or `pub(crate)`), each up to
+/// its body or `;`, on one line.
+fn public_signatures(text: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut rest = text;
+    while let Some(i) = rest.find("pub fn ") {
+        let tail = &rest[i..];
+        let end = tail.find(['{', ';']).unwrap_or(tail.len());
+        out.push(tail[..end].split_whitespace().collect::<Vec<_>>().join(" "));
+        rest = &tail[end..];
+    }
+    out
+}
+
+/// Whether a signature returns a `Result` whose error is a bare `String`.
+fn returns_string_error(signature: &str) -> bool {
+    signature
+        .split("-> ")
+        .nth(1)
+        .is_some_and(|ret| ret.trim().starts_with("Result<") && ret.trim().ends_with(", String>"))
+}
+
+#[test]
+fn errors_cross_the_folders_typed() {
+    let (lib, bin) = crates();
+    let mut checked = 0;
+    for (module, (file, text)) in &lib.files {
+        assert!(
+            !text.split(|c: char| !is_ident(c)).any(|w| w == "anyhow"),
+            "{} names anyhow, which only the binary uses",
+            file.display()
+        );
+        if !matches!(module.first().map(String::as_str), Some("design" | "norms")) {
+            continue;
+        }
+        for signature in public_signatures(text) {
+            checked += 1;
+            assert!(
+                !returns_string_error(&signature),
+                "{}: `{signature}` crosses its folder with a String error",
+                file.display()
+            );
+        }
+    }
+    assert!(checked > 100, "only {checked} public functions were found");
+    let cli: usize = (bin.files.values())
+        .filter(|(_, text)| text.contains("anyhow"))
+        .count();
+    assert!(cli > 0, "the binary's files are read");
+    assert!(returns_string_error(
+        "pub fn f(x: u8) -> Result<Vec<(u8, u8)>, String>"
+    ));
+    assert!(!returns_string_error("pub fn f() -> Result<String, EvalError>"));
 }
 
 #[test]

@@ -7,8 +7,8 @@ use orchestrator::design::drivers::stages::{
     StageProgress, StageSummary, StagedCheckpoint, StagedOutcome, run_stages,
 };
 use orchestrator::design::{
-    Evaluator, Point, Problem, Record, RoundsCheckpoint, Stage, Status, TrialFailure, design_worst_case,
-    report,
+    DriverError, Evaluated, Evaluator, Point, Problem, Record, RoundsCheckpoint, Stage, Status, TrialFailure,
+    design_worst_case, report,
 };
 use orchestrator::fmu::Fmu;
 use orchestrator::fmu::foreign;
@@ -221,7 +221,7 @@ pub fn design(a: DesignArgs) -> Result<()> {
     let _lock = super::out_lock::lock(a.out)?;
     let fmu = Fmu::open(&problem.fmu)?;
     let fmu_sha256 = file_sha256(&problem.fmu)?;
-    let at = |e: String| anyhow!("{}: {e}", a.problem.display());
+    let at = |e: DriverError| anyhow!("{}: {e}", a.problem.display());
     if problem.worst_case.is_some() {
         return worst_case(&a, &problem, &fmu, &fmu_sha256);
     }
@@ -313,7 +313,7 @@ pub fn design(a: DesignArgs) -> Result<()> {
 /// line, the last design's report in `a.out` with the rounds, the worst fault and the gap
 /// in `result.json` (`worst_case`).
 fn worst_case(a: &DesignArgs, problem: &Problem, fmu: &Fmu, fmu_sha256: &str) -> Result<()> {
-    let at = |e: String| anyhow!("{}: {e}", a.problem.display());
+    let at = |e: DriverError| anyhow!("{}: {e}", a.problem.display());
     let checkpoint = a.out.join("checkpoint.json");
     let rounds = if a.resume {
         let text = orchestrator::files::read_text(&checkpoint).map_err(|e| anyhow!(e))?;

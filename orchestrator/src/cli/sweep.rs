@@ -1,24 +1,20 @@
-//! `fmusyn sweep`: the designs of a problem's `[sweep]`, every cell from every start, in
-//! parallel (each design runs the last of the problem's `options.stages`); then each
-//! cell's best design re-checked from scratch on the FMU, a table beside the
-//! reference and a plot of the objective against the swept bound.
+//! `fmusyn sweep`: runs the designs of a problem's `[sweep]` (see
+//! [`orchestrator::design::drivers::sweep`]) with a progress bar, then writes a table
+//! beside the reference and a plot of the objective against the swept bound.
 //!
 //! Output directory: `cell-NN/start-K.json` (a `result.json` per design, written as soon
 //! as it ends) with its `start-K.csv` history, `cell-NN/best.json`, `sweep.json`, `sweep.csv`, `sweep.md`, `sweep.svg`.
 
 use super::{RunArgs, stop_flag, thread_pool};
-use anyhow::{Result, anyhow, bail};
+use anyhow::{Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
-use orchestrator::design::{
-    Cell, Checkpoint, Evaluator, Optimizer, Problem, Stage, Sweep, feasible_set, report,
-};
+use orchestrator::design::drivers::sweep::{bounds, bounds_json, cell_dir};
+use orchestrator::design::{CellResult, Problem, Sweep, SweepRun, report};
 use orchestrator::fmu::Fmu;
 use orchestrator::plot::{SweepSeries, write_sweep_svg};
-use rayon::prelude::*;
-use serde_json::{Value, json};
+use serde_json::json;
 use std::fmt::Write;
-use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
+use std::path::Path;
 use std::time::Instant;
 
 /// What `fmusyn sweep` was asked.
@@ -29,138 +25,9 @@ pub struct SweepArgs<'a> {
     pub resume: bool,
 }
 
-/// One design of the sweep, as its `start-K.json` records it.
-struct Run {
-    start: usize,
-    status: String,
-    iterations: usize,
-    /// The objective in the problem's units (not divided by its scale).
-    objective: f64,
-    max_violation: f64,
-    feasible: bool,
-    wall_time_s: f64,
-    kappa: Vec<f64>,
-    /// Line-search trials whose evaluation failed.
-    failed_trials: usize,
-}
-
-/// The bounds of `cell` by constraint name.
-fn bounds(sweep: &Sweep, cell: &Cell) -> Vec<(String, f64)> {
-    let mut b = vec![(sweep.x.name.clone(), cell.x)];
-    if let (Some(s), Some(v)) = (&sweep.series, cell.series) {
-        b.push((s.name.clone(), v));
-    }
-    b
-}
-
-/// The bounds of `cell` as a JSON object.
-fn bounds_json(sweep: &Sweep, cell: &Cell) -> Value {
-    Value::Object(
-        bounds(sweep, cell)
-            .into_iter()
-            .map(|(k, v)| (k, json!(v)))
-            .collect(),
-    )
-}
-
-fn cell_dir(out: &Path, index: usize) -> PathBuf {
-    out.join(format!("cell-{:02}", index + 1))
-}
-
-/// A finished run of an earlier sweep of the same problem file and bounds, for `--resume`.
-fn earlier(path: &Path, problem: &Problem, bounds: &Value) -> Option<Run> {
-    let v: Value = serde_json::from_str(&orchestrator::files::read_text(path).ok()?).ok()?;
-    let finished = v["status"].as_str().is_some_and(|s| s != "interrupted");
-    if !finished || v["problem_sha256"] != json!(problem.sha256) || &v["bounds"] != bounds {
-        return None;
-    }
-    Some(Run {
-        start: v["start"].as_u64()? as usize,
-        status: v["status"].as_str()?.to_owned(),
-        iterations: v["iterations"].as_u64()? as usize,
-        objective: v["f"].as_f64()? * problem.objective_scale,
-        max_violation: v["max_violation"].as_f64()?,
-        feasible: v["feasible"].as_bool()?,
-        wall_time_s: v["wall_time_s"].as_f64()?,
-        kappa: report::read_design(problem, path).ok()?,
-        failed_trials: v["failed_trials"].as_array().map_or(0, Vec::len),
-    })
-}
-
-/// Designs `cell` from start `k` and writes its `start-K.json`.
-fn design_cell(
-    base: &Problem,
-    sweep: &Sweep,
-    fmu: &Fmu,
-    (index, cell, k): (usize, Cell, usize),
-    a: &SweepArgs,
-    stop: &AtomicBool,
-) -> Result<Run, String> {
-    let mut problem = base.clone();
-    sweep.apply(&mut problem.lti, &cell);
-    let bounds = bounds_json(sweep, &cell);
-    let dir = cell_dir(a.out, index);
-    let path = dir.join(format!("start-{k}.json"));
-    if a.resume
-        && let Some(run) = earlier(&path, &problem, &bounds)
-    {
-        return Ok(run);
-    }
-    let t0 = Instant::now();
-    let kappa = sweep.start(&problem.space, &problem.space.get(&problem.controller), k);
-    // One stage per design: the last of options.stages.
-    let stage = problem.options.stages.last().copied().unwrap_or(Stage::Nonlinear);
-    let isolation = a.run.isolation.isolation().map_err(|e| e.to_string())?;
-    let ev = Evaluator::build(&problem, fmu, stage == Stage::Linear, isolation)?;
-    let from = Checkpoint::start(kappa.clone(), problem.options.delta);
-    let optimizer = Optimizer {
-        options: &problem.options,
-        set: feasible_set(&problem),
-    };
-    let outcome = optimizer.run(&ev, &kappa, from, stop, |_, _, _| {})?;
-    let wall = t0.elapsed().as_secs_f64();
-    let mut result = report::result_json(&problem, &outcome, ev.simulations(), wall);
-    result["bounds"] = bounds;
-    result["start"] = json!(k);
-    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    report::write_atomic(
-        &path,
-        &serde_json::to_vec_pretty(&result).map_err(|e| e.to_string())?,
-    )?;
-    let history: Vec<_> = outcome.history.iter().map(|r| (stage, r.clone())).collect();
-    report::write_history(&dir.join(format!("start-{k}.csv")), &history)?;
-    Ok(Run {
-        start: k,
-        status: result["status"].as_str().unwrap_or("?").to_owned(),
-        iterations: outcome.iterations,
-        objective: outcome.best.f * problem.objective_scale,
-        max_violation: outcome.best.max_violation(),
-        feasible: outcome.best.g.is_none_or(|g| g <= 0.0),
-        wall_time_s: wall,
-        kappa: outcome.best.kappa,
-        failed_trials: outcome.failures.len(),
-    })
-}
-
-/// A cell's outcome: its runs, the best feasible one re-checked from scratch.
-struct CellResult {
-    cell: Cell,
-    runs: Vec<Result<Run, String>>,
-    /// Index into `runs` and the re-checked maximum violation.
-    best: Option<(usize, f64)>,
-}
-
-fn best_run(runs: &[Result<Run, String>]) -> Option<usize> {
-    runs.iter()
-        .enumerate()
-        .filter_map(|(i, r)| r.as_ref().ok().filter(|r| r.feasible).map(|r| (i, r.objective)))
-        .min_by(|a, b| a.1.total_cmp(&b.1))
-        .map(|(i, _)| i)
-}
-
 /// Runs the sweep of the problem file and writes its report.
 pub fn sweep(a: SweepArgs) -> Result<()> {
-    let mut base = Problem::load(a.problem).map_err(|e| anyhow!(e))?;
+    let mut base = Problem::load(a.problem)?;
     if let Some(n) = a.run.max_iterations {
         base.options.max_iterations = n;
     }
@@ -183,16 +50,11 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
         None => objective_name,
     };
     let cells = sweep.cells();
-    let jobs: Vec<(usize, Cell, usize)> = cells
-        .iter()
-        .enumerate()
-        .flat_map(|(i, &c)| (0..sweep.starts).map(move |k| (i, c, k)))
-        .collect();
     let stop = stop_flag();
     let bar = if a.run.quiet {
         ProgressBar::hidden()
     } else {
-        ProgressBar::new(jobs.len() as u64)
+        ProgressBar::new((cells.len() * sweep.starts) as u64)
     };
     bar.set_style(
         ProgressStyle::with_template("sweep {elapsed_precise} [{bar:30}] {pos}/{len} designs {msg}")
@@ -200,54 +62,36 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
             .progress_chars("=> "),
     );
     let started = Instant::now();
-    let runs: Vec<Result<Run, String>> = thread_pool(a.run.threads)?.install(|| {
-        jobs.par_iter()
-            .map(|&job| {
-                let run = design_cell(&base, &sweep, &fmu, job, &a, &stop);
-                bar.inc(1);
-                if let Ok(r) = &run {
-                    bar.set_message(format!(
-                        "last: cell {} start {}: {:.1}",
-                        job.0 + 1,
-                        job.2,
-                        r.objective
-                    ));
-                }
-                run
-            })
-            .collect()
+    let run = SweepRun {
+        base: &base,
+        sweep: &sweep,
+        fmu: &fmu,
+        out: a.out,
+        resume: a.resume,
+        isolation: a.run.isolation.isolation()?,
+        stop: &stop,
+    };
+    let results = thread_pool(a.run.threads)?.install(|| {
+        run.run(|cell, start, run| {
+            bar.inc(1);
+            if let Ok(r) = run {
+                bar.set_message(format!(
+                    "last: cell {} start {start}: {:.1}",
+                    cell + 1,
+                    r.objective
+                ));
+            }
+        })
     });
     bar.finish_and_clear();
+    let results = results?;
     let wall = started.elapsed().as_secs_f64();
-    let mut runs = runs.into_iter();
-    let mut results = Vec::new();
-    for (index, &cell) in cells.iter().enumerate() {
-        let runs: Vec<_> = runs.by_ref().take(sweep.starts).collect();
-        for (k, r) in runs.iter().enumerate() {
+    for (index, c) in results.iter().enumerate() {
+        for (k, r) in c.runs.iter().enumerate() {
             if let Err(e) = r {
                 eprintln!("fmusyn: warning: {file}: cell {} start {k}: {e}", index + 1);
             }
         }
-        let best = match best_run(&runs) {
-            None => None,
-            Some(i) => {
-                let run = runs[i].as_ref().expect("a feasible run");
-                let mut problem = base.clone();
-                sweep.apply(&mut problem.lti, &cell);
-                let dir = cell_dir(a.out, index);
-                std::fs::copy(
-                    dir.join(format!("start-{}.json", run.start)),
-                    dir.join("best.json"),
-                )
-                .map_err(|e| anyhow!("{}: {e}", dir.display()))?;
-                // From scratch: a new evaluator, so no model of the run is reused.
-                let ev = Evaluator::build(&problem, &fmu, false, a.run.isolation.isolation()?)
-                    .map_err(|e| anyhow!("{file}: {e}"))?;
-                let point = ev.evaluate(&run.kappa).map_err(|e| anyhow!("{file}: {e}"))?;
-                Some((i, point.max_violation()))
-            }
-        };
-        results.push(CellResult { cell, runs, best });
     }
     write_report(&a, &base, &sweep, &objective_name, &results, wall)?;
     let designs = results
@@ -351,7 +195,7 @@ fn write_report(
     wall: f64,
 ) -> Result<()> {
     let write =
-        |name: &str, bytes: &[u8]| report::write_atomic(&a.out.join(name), bytes).map_err(|e| anyhow!(e));
+        |name: &str, bytes: &[u8]| report::write_atomic(&a.out.join(name), bytes).map_err(anyhow::Error::msg);
     let mut csv =
         String::from("cell,x,series,start,status,iterations,objective,max_violation,feasible,wall_time_s\n");
     let mut cells = Vec::new();
@@ -381,7 +225,7 @@ fn write_report(
                 }
                 Err(e) => {
                     let _ = writeln!(csv, "{},{},{series},{k},failed,,,,false,", index + 1, c.cell.x);
-                    runs.push(json!({ "start": k, "status": "failed", "error": e }));
+                    runs.push(json!({ "start": k, "status": "failed", "error": e.to_string() }));
                 }
             }
         }
@@ -459,38 +303,7 @@ fn write_report(
         sweep.reference.as_ref().map_or("", |(l, _)| l.as_str()),
         &series,
     )
-    .map_err(|e| anyhow!(e))?;
+    .map_err(anyhow::Error::msg)?;
     let title = format!("{}: sweep of {objective}", base.path.display());
-    orchestrator::design::report::html::write_sweep_report(a.out, &title, &csv).map_err(|e| anyhow!(e))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn run(objective: f64, feasible: bool) -> Result<Run, String> {
-        Ok(Run {
-            start: 0,
-            status: "stationary".into(),
-            iterations: 1,
-            objective,
-            max_violation: 0.0,
-            feasible,
-            wall_time_s: 0.0,
-            kappa: vec![],
-            failed_trials: 0,
-        })
-    }
-
-    #[test]
-    fn the_best_run_is_the_lightest_feasible_one() {
-        let runs = vec![
-            run(3.0, true),
-            run(1.0, false),
-            Err("failed".into()),
-            run(2.0, true),
-        ];
-        assert_eq!(best_run(&runs), Some(3));
-        assert_eq!(best_run(&runs[1..3]), None);
-    }
+    Ok(report::html::write_sweep_report(a.out, &title, &csv)?)
 }

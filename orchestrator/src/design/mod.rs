@@ -14,7 +14,12 @@
 //!    batches by a [`Runner`](eval::runner::Runner): in process or in isolated workers.
 //! 4. [`report`]: `result.json`, `history.csv`, plots and `report.html`.
 //! 5. [`drivers`]: what runs the solver on problems: one run within a problem's bounds,
-//!    a design through its stages with checkpoints, and the worst-case search.
+//!    a design through its stages with checkpoints, the worst-case search and the
+//!    sweep.
+//!
+//! Each folder's errors cross its boundary as one thiserror type ([`ProblemError`],
+//! [`SolverError`], [`EvalError`], [`ReportError`], [`DriverError`]); only the CLI
+//! turns them into `anyhow` errors.
 //!
 //! This file and every `mod.rs` below it only declare modules and re-export; a module
 //! never imports from its own folder's `mod.rs`, so there is no import circle.
@@ -26,21 +31,25 @@ pub mod report;
 pub mod settings;
 pub mod solver;
 
+pub use drivers::DriverError;
 pub use drivers::optimize::{feasible_set, optimize_from};
+pub use drivers::sweep::{CellResult, Run, SweepRun};
 pub use drivers::worst_case::{Evidence, Round, RoundsCheckpoint, WorstCaseOutcome, design_worst_case};
-pub use eval::Evaluator;
 pub use eval::envelope::{Violation, signal_values};
 pub use eval::lti_evaluate::{LtiCurve, LtiValue};
 pub use eval::point::{Point, Sensitivities};
 pub use eval::runner::{Isolation, serve, serve_stdio};
+pub use eval::{EvalError, Evaluator};
 pub use problem::l1_constraint::{L1Constraint, L1ConstraintSpec};
 pub use problem::linear_constraint::{LinearConstraint, LinearConstraintSpec};
 pub use problem::lti_constraint::{LtiConstraint, LtiKind};
 pub use problem::space::{DesignSpace, DesignVar, Gain, Target};
 pub use problem::sweep::{Axis, Cell, Sweep};
 pub use problem::worst_case::WorstCase;
-pub use problem::{Envelope, Objective, ObjectiveKind, Problem, Scenario, SignalRef};
+pub use problem::{Envelope, Objective, ObjectiveKind, Problem, ProblemError, Scenario, SignalRef};
+pub use report::ReportError;
 pub use settings::{Metric, Options, Stage};
+pub use solver::error::{InvalidCheckpoint, NoProjection, NoStep, SolverError};
 pub use solver::feasible_set::{FeasibleSet, StepConstraints};
 pub use solver::function::{DesignFunction, Evaluated, Piece};
 pub use solver::optimizer::{Optimizer, progress};

@@ -8,6 +8,7 @@
 //! derivative (`alpha` is not Lipschitz there); the formula then gives a large, unreliable
 //! vector, which [`Mode::condition`] exposes.
 
+use super::error::NormError;
 use crate::statespace::to_faer;
 use faer::c64;
 use faer::prelude::Solve;
@@ -24,29 +25,29 @@ pub struct Mode {
 }
 
 /// Eigenvalues of `a`, sorted by decreasing real part (ties: increasing imaginary part).
-pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<c64>, String> {
+pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<c64>, NormError> {
     let mut l = to_faer(a)
         .eigenvalues()
-        .map_err(|e| format!("eigenvalues did not converge: {e:?}"))?;
+        .map_err(|e| NormError::NoConvergence(format!("eigenvalues did not converge: {e:?}")))?;
     l.sort_by(|x, y| y.re.total_cmp(&x.re).then(x.im.total_cmp(&y.im)));
     Ok(l)
 }
 
 /// `max Re(lambda_i)`.
-pub fn spectral_abscissa(a: &DMatrix<f64>) -> Result<f64, String> {
+pub fn spectral_abscissa(a: &DMatrix<f64>) -> Result<f64, NormError> {
     Ok(eigenvalues(a)?.first().map_or(f64::NEG_INFINITY, |l| l.re))
 }
 
 /// The `k` modes with the largest real parts, one per complex-conjugate pair (the one with
 /// `Im >= 0`), with their gradients; the first is the active one.
-pub fn leading_modes(a: &DMatrix<f64>, k: usize) -> Result<Vec<Mode>, String> {
+pub fn leading_modes(a: &DMatrix<f64>, k: usize) -> Result<Vec<Mode>, NormError> {
     let n = a.nrows();
     if n == 0 {
         return Ok(Vec::new());
     }
     let evd = to_faer(a)
         .eigen()
-        .map_err(|e| format!("the eigendecomposition did not converge: {e:?}"))?;
+        .map_err(|e| NormError::NoConvergence(format!("the eigendecomposition did not converge: {e:?}")))?;
     let v = evd.U().to_owned();
     let s = evd.S();
     let inv = v.partial_piv_lu().solve(faer::Mat::<c64>::identity(n, n));

@@ -6,14 +6,17 @@
 //! `dJ = <2 Q P, dA> + <2 Q B, dB> + <2 C P, dC>`. `J` is also the steady-state output
 //! variance `E[y^T y]` under unit-intensity white noise at the inputs (seed 001).
 
+use super::error::NormError;
 use super::{MatrixGradient, abscissa, lyapunov};
 use crate::statespace::StateSpace;
 
 /// `J = ||G||_2^2` with its gradient; infinite (with a zero gradient) for an unstable
 /// system, which the Lyapunov solver detects, so stable systems need no eigenvalue solve.
-pub fn squared_norm(sys: &StateSpace) -> Result<(f64, MatrixGradient), String> {
+pub fn squared_norm(sys: &StateSpace) -> Result<(f64, MatrixGradient), NormError> {
     if sys.d.iter().any(|&v| v != 0.0) {
-        return Err("the H2 norm of a transfer with direct feedthrough (D != 0) is infinite".into());
+        return Err(NormError::Undefined(
+            "the H2 norm of a transfer with direct feedthrough (D != 0) is infinite".into(),
+        ));
     }
     let p = match lyapunov::solve(&sys.a, &(&sys.b * sys.b.transpose())) {
         Ok(p) => p,
@@ -38,7 +41,7 @@ pub fn squared_norm(sys: &StateSpace) -> Result<(f64, MatrixGradient), String> {
 }
 
 /// `||G||_2` with its gradient.
-pub fn norm(sys: &StateSpace) -> Result<(f64, MatrixGradient), String> {
+pub fn norm(sys: &StateSpace) -> Result<(f64, MatrixGradient), NormError> {
     let (j, g) = squared_norm(sys)?;
     let n = j.sqrt();
     Ok((n, if n > 0.0 { g.scaled(0.5 / n) } else { g }))
@@ -116,7 +119,7 @@ mod tests {
     #[test]
     fn feedthrough_is_an_error_and_instability_infinite() {
         let g = StateSpace::from_tf(&[1.0, 0.0], &[1.0, 1.0]).unwrap();
-        assert!(squared_norm(&g).unwrap_err().contains("feedthrough"));
+        assert!(squared_norm(&g).unwrap_err().to_string().contains("feedthrough"));
         for den in [[1.0, -1.0], [1.0, 0.0]] {
             let u = StateSpace::from_tf(&[1.0], &den).unwrap();
             assert_eq!(squared_norm(&u).unwrap().0, f64::INFINITY, "{den:?}");

@@ -19,6 +19,7 @@
 //! vertices `Y = e_i e_i^T`), which the tangent program treats as separate pieces.
 
 use super::MatrixGradient;
+use super::error::NormError;
 use crate::statespace::{StateSpace, resolvent_solve, to_complex, to_faer};
 use faer::c64;
 use nalgebra::DMatrix;
@@ -108,14 +109,15 @@ pub struct Peak {
 }
 
 /// Frequencies in the band where a singular value of `G(jw)` equals `gamma`.
-fn crossings(sys: &StateSpace, gamma: f64, band: Band) -> Result<Vec<f64>, String> {
+fn crossings(sys: &StateSpace, gamma: f64, band: Band) -> Result<Vec<f64>, NormError> {
     let (a, b, c, d) = (&sys.a, &sys.b, &sys.c, &sys.d);
     let (n, m, p) = (sys.states(), sys.inputs(), sys.outputs());
     let g2 = gamma * gamma;
     let r = d.transpose() * d - DMatrix::identity(m, m) * g2;
     let s = d * d.transpose() - DMatrix::identity(p, p) * g2;
-    let ri = r.try_inverse().ok_or("gamma is a singular value of D")?;
-    let si = s.try_inverse().ok_or("gamma is a singular value of D")?;
+    let singular = || NormError::Undefined("gamma is a singular value of D".into());
+    let ri = r.try_inverse().ok_or_else(singular)?;
+    let si = s.try_inverse().ok_or_else(singular)?;
     let mut h = DMatrix::zeros(2 * n, 2 * n);
     h.view_mut((0, 0), (n, n))
         .copy_from(&(a - b * &ri * d.transpose() * c));
@@ -127,7 +129,7 @@ fn crossings(sys: &StateSpace, gamma: f64, band: Band) -> Result<Vec<f64>, Strin
         .copy_from(&(-a.transpose() + c.transpose() * d * &ri * b.transpose()));
     let l = to_faer(&h)
         .eigenvalues()
-        .map_err(|e| format!("Hamiltonian eigenvalues did not converge: {e:?}"))?;
+        .map_err(|e| NormError::NoConvergence(format!("Hamiltonian eigenvalues did not converge: {e:?}")))?;
     let mut w: Vec<f64> = l
         .iter()
         .filter(|z| z.re.abs() <= IMAGINARY * (1.0 + z.norm()) && z.im >= 0.0)
@@ -150,7 +152,7 @@ fn inside(a: f64, b: f64) -> f64 {
 }
 
 /// The peak of `sigma_max(G(jw))` over `band`.
-pub fn peak(sys: &StateSpace, band: Band) -> Result<Peak, String> {
+pub fn peak(sys: &StateSpace, band: Band) -> Result<Peak, NormError> {
     let w = grid(sys, band);
     let s: Vec<f64> = w.iter().map(|&w| sigma_max(sys, w)).collect();
     let mut local: Vec<(f64, f64)> = (0..w.len())
@@ -178,7 +180,10 @@ pub fn peak(sys: &StateSpace, band: Band) -> Result<Peak, String> {
         consider(f64::INFINITY, &mut best);
     }
     if !best.value.is_finite() {
-        return Err(format!("sigma_max is {} in the band", best.value));
+        return Err(NormError::Undefined(format!(
+            "sigma_max is {} in the band",
+            best.value
+        )));
     }
     if sys.states() == 0 || best.value == 0.0 {
         return Ok(best);
@@ -201,7 +206,10 @@ pub fn peak(sys: &StateSpace, band: Band) -> Result<Peak, String> {
             }
         }
         if !best.value.is_finite() {
-            return Err(format!("sigma_max is {} in the band", best.value));
+            return Err(NormError::Undefined(format!(
+                "sigma_max is {} in the band",
+                best.value
+            )));
         }
         if best.value <= before * (1.0 + TOLERANCE) {
             break;
@@ -211,7 +219,7 @@ pub fn peak(sys: &StateSpace, band: Band) -> Result<Peak, String> {
 }
 
 /// The singular values of `G(jw)` in the top cluster with their gradients.
-pub fn top_singular_gradients(sys: &StateSpace, w: f64) -> Result<Vec<(f64, MatrixGradient)>, String> {
+pub fn top_singular_gradients(sys: &StateSpace, w: f64) -> Result<Vec<(f64, MatrixGradient)>, NormError> {
     let (n, m, p) = (sys.states(), sys.inputs(), sys.outputs());
     let finite = w.is_finite() && n > 0;
     // X = (jw - A)^-1 B, so G = C X + D.
@@ -221,7 +229,7 @@ pub fn top_singular_gradients(sys: &StateSpace, w: f64) -> Result<Vec<(f64, Matr
         faer::Mat::zeros(n, m)
     };
     let g = to_complex(&sys.c) * &x + to_complex(&sys.d);
-    let svd = g.svd().map_err(|e| format!("the SVD did not converge: {e:?}"))?;
+    let svd = (g.svd()).map_err(|e| NormError::NoConvergence(format!("the SVD did not converge: {e:?}")))?;
     let (u, s, v) = (svd.U(), svd.S(), svd.V());
     let top = s[0].re;
     let ct = to_complex(&sys.c.transpose());

@@ -11,10 +11,11 @@
 //! closed loops with repeated poles), and the design loop needs Gramians of stable closed
 //! loops only.
 
+use super::error::NormError;
 use nalgebra::DMatrix;
 
 /// Solves `A X + X A^T + Q = 0` for a stable `A` and symmetric `Q`; `X` is symmetric.
-pub fn solve(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, String> {
+pub fn solve(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, NormError> {
     let n = a.nrows();
     if n == 0 {
         return Ok(DMatrix::zeros(0, 0));
@@ -24,9 +25,9 @@ pub fn solve(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, String>
     for _ in 0..100 {
         let lu = e.clone().lu();
         let log_det: f64 = lu.u().diagonal().iter().map(|d| d.abs().ln()).sum();
-        let inv = lu
-            .try_inverse()
-            .ok_or("the Lyapunov equation is singular: A has an eigenvalue at zero")?;
+        let inv = lu.try_inverse().ok_or_else(|| {
+            NormError::Undefined("the Lyapunov equation is singular: A has an eigenvalue at zero".into())
+        })?;
         let c = (-log_det / n as f64).exp();
         let c = if c.is_finite() && c > 0.0 { c } else { 1.0 };
         let next_e = (&e * c + &inv / c) * 0.5;
@@ -38,15 +39,17 @@ pub fn solve(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, String>
         }
         if change <= 1e-13 * e.norm() {
             if (&e + &identity).norm() > 1e-8 * (n as f64).sqrt() {
-                return Err(
+                return Err(NormError::Undefined(
                     "the Lyapunov equation needs a stable A (the sign iteration did not reach -I)".into(),
-                );
+                ));
             }
             let x = g * 0.5;
             return Ok((&x + x.transpose()) * 0.5);
         }
     }
-    Err("the Lyapunov sign iteration did not converge (is A stable?)".into())
+    Err(NormError::NoConvergence(
+        "the Lyapunov sign iteration did not converge (is A stable?)".into(),
+    ))
 }
 
 #[cfg(test)]

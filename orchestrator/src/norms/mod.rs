@@ -7,9 +7,12 @@
 //! the design loop maps it to the controller gains through the closed-loop interconnection.
 
 pub mod abscissa;
+mod error;
 pub mod h2;
 pub mod hinf;
 pub mod lyapunov;
+
+pub use error::NormError;
 
 use crate::statespace::StateSpace;
 use nalgebra::DMatrix;

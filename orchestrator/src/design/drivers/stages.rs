@@ -3,13 +3,16 @@
 //! result, with a checkpoint after every accepted iterate so that a run cut short resumes
 //! where it was.
 
+use super::error::DriverError;
 use super::optimize::feasible_set;
-use crate::design::eval::Evaluator;
 use crate::design::eval::point::Point;
 use crate::design::eval::runner::Isolation;
+use crate::design::eval::{EvalError, Evaluator};
 use crate::design::problem::Problem;
 use crate::design::report::CurvePair;
 use crate::design::settings::Stage;
+use crate::design::solver::error::InvalidCheckpoint;
+use crate::design::solver::function::Evaluated;
 use crate::design::solver::optimizer::Optimizer;
 use crate::design::solver::solution::{Checkpoint, Outcome, Record, Status, Timing, TrialFailure};
 use crate::files::write_atomic;
@@ -46,20 +49,20 @@ impl StagedCheckpoint {
     }
 
     /// Checks a checkpoint read back from a file against the problem it resumes.
-    pub fn validate(&self, problem: &Problem) -> Result<(), String> {
+    pub fn validate(&self, problem: &Problem) -> Result<(), InvalidCheckpoint> {
         let stages = problem.options.stages.len();
         if self.stage > stages {
-            return Err(format!(
+            return Err(InvalidCheckpoint(format!(
                 "stage {} of a problem with {stages} stages",
                 self.stage + 1
-            ));
+            )));
         }
         if self.stages.len() != self.stage {
-            return Err(format!(
+            return Err(InvalidCheckpoint(format!(
                 "{} stage summaries for {} finished stages",
                 self.stages.len(),
                 self.stage
-            ));
+            )));
         }
         self.state.validate(problem.space.vars.len())
     }
@@ -119,7 +122,7 @@ pub struct StagedOutcome<'a> {
 }
 
 /// The frequency-domain plots' data at the start and at the result.
-pub fn curve_pairs(ev: &Evaluator, initial: &[f64], best: &[f64]) -> Result<Vec<CurvePair>, String> {
+pub fn curve_pairs(ev: &Evaluator, initial: &[f64], best: &[f64]) -> Result<Vec<CurvePair>, EvalError> {
     Ok(ev
         .lti_curves(initial)?
         .into_iter()
@@ -144,7 +147,7 @@ pub fn run_stages<'a>(
     checkpoint: &Path,
     stop: &AtomicBool,
     progress: &mut impl StageProgress,
-) -> Result<Option<StagedOutcome<'a>>, String> {
+) -> Result<Option<StagedOutcome<'a>>, DriverError> {
     let optimizer = Optimizer {
         options: &problem.options,
         set: feasible_set(problem),
@@ -185,9 +188,8 @@ pub fn run_stages<'a>(
             &summary,
             &outcome.failures[reported.min(outcome.failures.len())..],
         );
-        saved
-            .stages
-            .push(serde_json::to_value(&summary).map_err(|e| e.to_string())?);
+        let summary = serde_json::to_value(&summary).expect("a summary of numbers and names serializes");
+        saved.stages.push(summary);
         saved
             .finished
             .extend(outcome.history.iter().cloned().map(|r| (stage, r)));

@@ -1,15 +1,19 @@
 //! Envelope violations on sampled responses, and the samples that enter the tangent
 //! program (seed 002, section 3.2: active times plus near-active extrema).
 
+use super::error::EvalError;
 use crate::design::problem::{Envelope, SignalRef};
 use crate::trajectory::Trajectory;
 
 /// The values of a constrained signal on the grid: the column itself, or its
 /// forward-difference rate (one sample fewer, at the left end of each interval).
-pub fn signal_values(traj: &Trajectory, signal: &SignalRef) -> Result<(Vec<f64>, Vec<f64>), String> {
-    let j = traj
-        .index(&signal.column)
-        .ok_or_else(|| format!("no signal '{}' in the closed-loop response", signal.column))?;
+pub fn signal_values(traj: &Trajectory, signal: &SignalRef) -> Result<(Vec<f64>, Vec<f64>), EvalError> {
+    let j = traj.index(&signal.column).ok_or_else(|| {
+        EvalError::Measure(format!(
+            "no signal '{}' in the closed-loop response",
+            signal.column
+        ))
+    })?;
     let v: Vec<f64> = traj.column(j).collect();
     if !signal.rate {
         return Ok((traj.time.clone(), v));

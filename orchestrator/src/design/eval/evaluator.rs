@@ -3,6 +3,7 @@
 //! linearized plant variants.
 
 use super::envelope::{Violation, signal_values};
+use super::error::EvalError;
 use super::lti_evaluate::{LtiCheck, LtiCurve, LtiValue, ParameterStep};
 use super::models::Models;
 use super::point::{Point, Sensitivities, objective_value};
@@ -37,7 +38,7 @@ pub struct Evaluator<'a> {
 impl<'a> Evaluator<'a> {
     /// Checks every name of the problem against the FMU; scenarios run on the FMU
     /// in-process (or on the linearization where the problem says so).
-    pub fn new(problem: &'a Problem, fmu: &'a Fmu) -> Result<Self, String> {
+    pub fn new(problem: &'a Problem, fmu: &'a Fmu) -> Result<Self, EvalError> {
         Self::build(problem, fmu, false, None)
     }
 
@@ -47,7 +48,7 @@ impl<'a> Evaluator<'a> {
     }
 
     /// Every scenario on the FMU's linearization (the linear design stage).
-    pub fn linear(problem: &'a Problem, fmu: &'a Fmu) -> Result<Self, String> {
+    pub fn linear(problem: &'a Problem, fmu: &'a Fmu) -> Result<Self, EvalError> {
         Self::build(problem, fmu, true, None)
     }
 
@@ -58,7 +59,7 @@ impl<'a> Evaluator<'a> {
         fmu: &'a Fmu,
         linear: bool,
         isolation: Option<Isolation>,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, EvalError> {
         let runner: Arc<dyn Runner + 'a> = match isolation {
             Some(isolation) => {
                 check_names(problem, fmu)?;
@@ -76,7 +77,7 @@ impl<'a> Evaluator<'a> {
         fmu: &'a Fmu,
         linear: bool,
         runner: Arc<dyn Runner + 'a>,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, EvalError> {
         let mut ev = Evaluator {
             problem,
             fmu,
@@ -95,7 +96,8 @@ impl<'a> Evaluator<'a> {
         for (i, k) in problem.lti.iter().enumerate() {
             for v in &k.variants {
                 let model = ev.model(v, &kappa0)?;
-                ev.lti.push(LtiCheck::new(k, i, v, model.linearization(), c)?);
+                ev.lti
+                    .push(LtiCheck::new(k, i, v, model.linearization(), c).map_err(EvalError::Setup)?);
             }
         }
         if let Some(Objective::Output { terms, variants }) = &problem.objective {
@@ -103,7 +105,9 @@ impl<'a> Evaluator<'a> {
             let outputs = &model.linearization().outputs;
             for (name, weight) in terms {
                 let index = outputs.iter().position(|o| o == name);
-                let index = index.ok_or_else(|| format!("objective: '{name}' is not an output of {file}"))?;
+                let index = index.ok_or_else(|| {
+                    EvalError::Setup(format!("objective: '{name}' is not an output of {file}"))
+                })?;
                 ev.objective_output.push((index, *weight));
             }
         }
@@ -122,7 +126,7 @@ impl<'a> Evaluator<'a> {
     }
 
     /// The linear model of `variant` at the parameters of `kappa`.
-    fn model(&self, variant: &str, kappa: &[f64]) -> Result<Arc<LtiModel>, String> {
+    fn model(&self, variant: &str, kappa: &[f64]) -> Result<Arc<LtiModel>, EvalError> {
         self.models.get(variant, &self.parameters(kappa))
     }
 
@@ -132,13 +136,13 @@ impl<'a> Evaluator<'a> {
     }
 
     /// The closed-loop response of scenario `s` with design `kappa`.
-    pub fn simulate(&self, s: usize, kappa: &[f64]) -> Result<Trajectory, String> {
+    pub fn simulate(&self, s: usize, kappa: &[f64]) -> Result<Trajectory, EvalError> {
         let mut one = self.responses(vec![(s, kappa.to_vec())])?;
         Ok(one.pop().expect("one response"))
     }
 
     /// The response of scenario `s` on its variant's linearization, with design `kappa`.
-    fn simulate_linear(&self, s: usize, kappa: &[f64]) -> Result<Trajectory, String> {
+    fn simulate_linear(&self, s: usize, kappa: &[f64]) -> Result<Trajectory, EvalError> {
         let scenario = &self.problem.scenarios[s];
         let controller = self.problem.controller_at(kappa);
         let drive = Drive {
@@ -149,13 +153,13 @@ impl<'a> Evaluator<'a> {
         let model = self.model(&scenario.variant, kappa)?;
         let mut plant = model.plant();
         run(&mut plant, self.fmu.description(), &scenario.setup, &drive)
-            .map_err(|f| format!("scenario '{}' (linear): {}", scenario.name, f.error))
+            .map_err(|f| EvalError::Job(format!("scenario '{}' (linear): {}", scenario.name, f.error)))
     }
 
     /// The closed-loop responses of `jobs` (scenario, design), in job order: the FMU's
     /// in one batch on the runner, the linearized ones here beside it. The first error
     /// in job order is the error.
-    fn responses(&self, jobs: Vec<(usize, Vec<f64>)>) -> Result<Vec<Trajectory>, String> {
+    fn responses(&self, jobs: Vec<(usize, Vec<f64>)>) -> Result<Vec<Trajectory>, EvalError> {
         self.simulations.fetch_add(jobs.len(), Ordering::Relaxed);
         let (linear, fmu): (Vec<usize>, Vec<usize>) = (0..jobs.len()).partition(|&i| self.linear[jobs[i].0]);
         let batch: Vec<Job> = (fmu.iter())
@@ -174,7 +178,7 @@ impl<'a> Evaluator<'a> {
             (false, true) => (self.runner.run(&batch), Vec::new()),
             _ => (Vec::new(), on_linear()),
         };
-        let mut out: Vec<Option<Result<Trajectory, String>>> = (0..jobs.len()).map(|_| None).collect();
+        let mut out: Vec<Option<Result<Trajectory, EvalError>>> = (0..jobs.len()).map(|_| None).collect();
         for (&i, r) in fmu.iter().zip(on_fmu) {
             out[i] = Some(r.and_then(|done| done.trajectory()));
         }
@@ -186,7 +190,7 @@ impl<'a> Evaluator<'a> {
 
     /// The smooth objective at `kappa` (from the responses, or the output objective),
     /// divided by the problem's objective scale.
-    fn objective(&self, kappa: &[f64], responses: &[Trajectory]) -> Result<Option<f64>, String> {
+    fn objective(&self, kappa: &[f64], responses: &[Trajectory]) -> Result<Option<f64>, EvalError> {
         let scale = self.problem.objective_scale;
         Ok(match &self.problem.objective {
             None => None,
@@ -204,12 +208,12 @@ impl<'a> Evaluator<'a> {
     }
 
     /// The weighted outputs of the output objective in `variant` at `kappa` (unscaled).
-    pub fn output_objective(&self, variant: &str, kappa: &[f64]) -> Result<f64, String> {
+    pub fn output_objective(&self, variant: &str, kappa: &[f64]) -> Result<f64, EvalError> {
         let y0 = self.model(variant, kappa)?.linearization().y0.clone();
         Ok(self.objective_output.iter().map(|&(i, w)| w * y0[i]).sum())
     }
 
-    fn point(&self, kappa: &[f64], responses: Vec<Trajectory>) -> Result<Point, String> {
+    fn point(&self, kappa: &[f64], responses: Vec<Trajectory>) -> Result<Point, EvalError> {
         let mut violations = Vec::new();
         let (mut f, mut g) = (0.0f64, None::<f64>);
         let smooth = self.problem.objective.is_some();
@@ -240,7 +244,9 @@ impl<'a> Evaluator<'a> {
             f = value;
         }
         if f.is_nan() || g.is_some_and(f64::is_nan) {
-            return Err("a constrained signal, a frequency-domain measure or the objective is NaN".into());
+            return Err(EvalError::Measure(
+                "a constrained signal, a frequency-domain measure or the objective is NaN".into(),
+            ));
         }
         Ok(Point {
             kappa: kappa.to_vec(),
@@ -259,7 +265,7 @@ impl<'a> Evaluator<'a> {
     }
 
     /// The frequency-domain and stability constraints at `kappa`.
-    fn lti_values(&self, kappa: &[f64]) -> Result<Vec<LtiValue>, String> {
+    fn lti_values(&self, kappa: &[f64]) -> Result<Vec<LtiValue>, EvalError> {
         let c = self.problem.controller_at(kappa);
         self.lti
             .par_iter()
@@ -271,6 +277,7 @@ impl<'a> Evaluator<'a> {
                     model.linearization(),
                     self.lti_hard(chk),
                 )
+                .map_err(EvalError::Measure)
             })
             .collect()
     }
@@ -303,7 +310,7 @@ impl<'a> Evaluator<'a> {
     /// the order of [`Point::lti`]: analytic gradients for the gains, and for designed FMU
     /// parameters the same matrix gradients along the central difference of the
     /// linearized closed loop (see [`LtiCheck::pieces`]).
-    pub fn lti_pieces(&self, kappa: &[f64]) -> Result<Vec<Vec<Piece>>, String> {
+    pub fn lti_pieces(&self, kappa: &[f64]) -> Result<Vec<Vec<Piece>>, EvalError> {
         let c = self.problem.controller_at(kappa);
         let steps = self.parameter_steps(kappa);
         // Every perturbed linearization once, in parallel, before the checks share them.
@@ -314,7 +321,7 @@ impl<'a> Evaluator<'a> {
             .par_iter()
             .flat_map_iter(|&v| steps.iter().map(move |s| (v, s)))
             .map(|(v, (_, plus, minus, _))| Ok((v, self.model(v, plus)?, self.model(v, minus)?)))
-            .collect::<Result<Vec<_>, String>>()?;
+            .collect::<Result<Vec<_>, EvalError>>()?;
         self.lti
             .par_iter()
             .map(|chk| {
@@ -340,13 +347,14 @@ impl<'a> Evaluator<'a> {
                     &self.problem.options,
                     self.lti_hard(chk),
                 )
+                .map_err(EvalError::Measure)
             })
             .collect()
     }
 
     /// What the report plots for every frequency-domain or stability constraint at `kappa`,
     /// as `(constraint name, variant, curve)`.
-    pub fn lti_curves(&self, kappa: &[f64]) -> Result<Vec<(String, String, LtiCurve)>, String> {
+    pub fn lti_curves(&self, kappa: &[f64]) -> Result<Vec<(String, String, LtiCurve)>, EvalError> {
         let c = self.problem.controller_at(kappa);
         self.lti
             .iter()
@@ -356,14 +364,15 @@ impl<'a> Evaluator<'a> {
                 Ok((
                     k.name.clone(),
                     chk.variant.clone(),
-                    chk.curve(k, &c, model.linearization(), &self.problem.options)?,
+                    chk.curve(k, &c, model.linearization(), &self.problem.options)
+                        .map_err(EvalError::Measure)?,
                 ))
             })
             .collect()
     }
 
     /// Responses and constraint values of every scenario at `kappa`.
-    pub fn evaluate(&self, kappa: &[f64]) -> Result<Point, String> {
+    pub fn evaluate(&self, kappa: &[f64]) -> Result<Point, EvalError> {
         let n = self.problem.scenarios.len();
         let responses = self.responses((0..n).map(|s| (s, kappa.to_vec())).collect())?;
         self.point(kappa, responses)
@@ -381,7 +390,7 @@ impl<'a> Evaluator<'a> {
     /// The responses at `kappa` and their finite-difference sensitivities: runs
     /// `scenarios * (1 + q)` simulations (forward differences) or `scenarios * (1 + 2q)`
     /// (central), in parallel, in a fixed job order.
-    pub fn sensitivities(&self, kappa: &[f64]) -> Result<Sensitivities, String> {
+    pub fn sensitivities(&self, kappa: &[f64]) -> Result<Sensitivities, EvalError> {
         let (ns, q) = (self.problem.scenarios.len(), kappa.len());
         let central = self.problem.options.central_differences;
         let signs: &[f64] = if central { &[1.0, -1.0] } else { &[1.0] };
@@ -408,7 +417,7 @@ impl<'a> Evaluator<'a> {
     /// The point at `kappa` with the tangent pieces of every envelope: for each selected
     /// sample (see [`Violation::samples`]), its violation and gradient; then those of the
     /// frequency-domain and stability constraints and of the objective.
-    pub fn linearize(&self, kappa: &[f64]) -> Result<(Point, Vec<Piece>), String> {
+    pub fn linearize(&self, kappa: &[f64]) -> Result<(Point, Vec<Piece>), EvalError> {
         let sens = self.sensitivities(kappa)?;
         let point = self.point(kappa, sens.nominal.clone())?;
         let k = self.problem.options.samples_per_envelope;
@@ -419,7 +428,7 @@ impl<'a> Evaluator<'a> {
                 for i in v.samples(k) {
                     let grad = (0..kappa.len())
                         .map(|j| Ok(v.side[i] * sens.derivative_at(s, &env.signal, j, i)?))
-                        .collect::<Result<Vec<_>, String>>()?;
+                        .collect::<Result<Vec<_>, EvalError>>()?;
                     pieces.push(Piece {
                         value: v.psi[i],
                         grad,
@@ -437,7 +446,7 @@ impl<'a> Evaluator<'a> {
                         let d = sens.derivative_of(*scenario, j, |t| objective_value(obj, t))?;
                         Ok(d / self.problem.objective_scale)
                     })
-                    .collect::<Result<Vec<_>, String>>()?,
+                    .collect::<Result<Vec<_>, EvalError>>()?,
             ),
             Some(Objective::Output { variants, .. }) => {
                 // One piece per variant (the objective is their largest value). Gains do
@@ -455,7 +464,7 @@ impl<'a> Evaluator<'a> {
                         let at = |k: &[f64]| self.output_objective(&variants[v], k).map(|y| y / scale);
                         Ok((v, *j, (at(plus)? - at(minus)?) / width))
                     })
-                    .collect::<Result<Vec<_>, String>>()?;
+                    .collect::<Result<Vec<_>, EvalError>>()?;
                 for (v, name) in variants.iter().enumerate() {
                     let mut grad = vec![0.0; kappa.len()];
                     for &(_, j, slope) in slopes.iter().filter(|(w, _, _)| *w == v) {
@@ -483,12 +492,13 @@ impl<'a> Evaluator<'a> {
 
 impl DesignFunction for Evaluator<'_> {
     type Point = Point;
+    type Error = EvalError;
 
-    fn evaluate(&self, kappa: &[f64]) -> Result<Point, String> {
+    fn evaluate(&self, kappa: &[f64]) -> Result<Point, EvalError> {
         Evaluator::evaluate(self, kappa)
     }
 
-    fn linearize(&self, kappa: &[f64]) -> Result<(Point, Vec<Piece>), String> {
+    fn linearize(&self, kappa: &[f64]) -> Result<(Point, Vec<Piece>), EvalError> {
         Evaluator::linearize(self, kappa)
     }
 

@@ -55,7 +55,7 @@ fn index(names: &[String], name: &str, what: &str) -> Result<usize, String> {
 impl Generalized {
     /// Connects `lin` and the controller's signal structure with exogenous `inputs` and
     /// performance `outputs`.
-    pub fn new(
+    pub(super) fn new(
         lin: &Linearization,
         controller: &Controller,
         inputs: &[Input],
@@ -141,7 +141,7 @@ impl Generalized {
 
     /// `W z` with `w = F w_ext`: a shaping filter `F` before the exogenous inputs and a
     /// weight `W` after the performance outputs.
-    pub fn weighted(&self, f: &StateSpace, w: &StateSpace) -> Result<Self, String> {
+    pub(super) fn weighted(&self, f: &StateSpace, w: &StateSpace) -> Result<Self, String> {
         let (n, nw, np) = (self.a.nrows(), self.b1.ncols(), self.c1.nrows());
         let (nu, nv) = (self.b2.ncols(), self.c2.nrows());
         if f.outputs() != nw {
@@ -196,7 +196,7 @@ impl Generalized {
     }
 
     /// Closes the loop with `controller`.
-    pub fn close(&self, controller: &Controller) -> Result<ClosedLoop, String> {
+    pub(super) fn close(&self, controller: &Controller) -> Result<ClosedLoop, String> {
         let (n, k) = (self.a.nrows(), controller.order());
         let (nw, np, nu, nv) = (self.b1.ncols(), self.c1.nrows(), self.b2.ncols(), self.c2.nrows());
         let mut at = DMatrix::zeros(n + k, n + k);

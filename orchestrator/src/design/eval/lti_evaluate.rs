@@ -73,7 +73,7 @@ pub struct LtiCheck {
 
 impl LtiCheck {
     /// Resolves the names of `k` against the linearization of `variant`.
-    pub fn new(
+    pub(super) fn new(
         k: &LtiConstraint,
         constraint: usize,
         variant: &str,
@@ -151,7 +151,7 @@ impl LtiCheck {
     }
 
     /// The constraint's value at controller `c`.
-    pub fn value(
+    pub(super) fn value(
         &self,
         k: &LtiConstraint,
         c: &Controller,
@@ -162,18 +162,23 @@ impl LtiCheck {
         let mut frequency = None;
         let measure = match k.kind {
             LtiKind::Abscissa => {
-                let leading = abscissa::eigenvalues(&cl.sys.a)?.first().copied();
+                let leading = abscissa::eigenvalues(&cl.sys.a)
+                    .map_err(|e| e.to_string())?
+                    .first()
+                    .copied();
                 frequency = leading.map(|l| l.im.abs());
                 leading.map_or(f64::NEG_INFINITY, |l| l.re)
             }
-            LtiKind::Hinf(_) if abscissa::spectral_abscissa(&cl.sys.a)? >= 0.0 => f64::INFINITY,
+            LtiKind::Hinf(_) if abscissa::spectral_abscissa(&cl.sys.a).map_err(|e| e.to_string())? >= 0.0 => {
+                f64::INFINITY
+            }
             LtiKind::Hinf(band) => {
-                let p = hinf::peak(&cl.sys, band)?;
+                let p = hinf::peak(&cl.sys, band).map_err(|e| e.to_string())?;
                 frequency = Some(p.frequency);
                 p.value
             }
-            LtiKind::H2 => h2::norm(&cl.sys)?.0,
-            LtiKind::Variance => h2::squared_norm(&cl.sys)?.0,
+            LtiKind::H2 => h2::norm(&cl.sys).map_err(|e| e.to_string())?.0,
+            LtiKind::Variance => h2::squared_norm(&cl.sys).map_err(|e| e.to_string())?.0,
         };
         Ok(LtiValue {
             name: k.name.clone(),
@@ -195,7 +200,7 @@ impl LtiCheck {
     /// matrices over its `steps` (a re-linearization, but no further norm or eigenvalue
     /// computation).
     #[allow(clippy::too_many_arguments)]
-    pub fn pieces(
+    pub(super) fn pieces(
         &self,
         k: &LtiConstraint,
         c: &Controller,
@@ -228,12 +233,15 @@ impl LtiCheck {
             }
             Piece { value, grad, hard }
         };
-        if matches!(k.kind, LtiKind::Hinf(_)) && abscissa::spectral_abscissa(&cl.sys.a)? >= 0.0 {
+        if matches!(k.kind, LtiKind::Hinf(_))
+            && abscissa::spectral_abscissa(&cl.sys.a).map_err(|e| e.to_string())? >= 0.0
+        {
             return Err(self.unstable(k, &cl));
         }
         let (n, m, p) = (cl.sys.states(), cl.sys.inputs(), cl.sys.outputs());
         Ok(match k.kind {
-            LtiKind::Abscissa => abscissa::leading_modes(&cl.sys.a, o.modes_per_abscissa.max(1))?
+            LtiKind::Abscissa => abscissa::leading_modes(&cl.sys.a, o.modes_per_abscissa.max(1))
+                .map_err(|e| e.to_string())?
                 .into_iter()
                 .map(|mode| {
                     let g = MatrixGradient {
@@ -246,7 +254,7 @@ impl LtiCheck {
             LtiKind::Hinf(band) => {
                 let mut out = Vec::new();
                 for w in kept_frequencies(&cl, band, o.peaks_per_band)? {
-                    for (s, g) in hinf::top_singular_gradients(&cl.sys, w)? {
+                    for (s, g) in hinf::top_singular_gradients(&cl.sys, w).map_err(|e| e.to_string())? {
                         out.push(piece(s / k.bound - 1.0, &g.scaled(1.0 / k.bound)));
                     }
                 }
@@ -254,9 +262,9 @@ impl LtiCheck {
             }
             LtiKind::H2 | LtiKind::Variance => {
                 let (v, g) = if k.kind == LtiKind::H2 {
-                    h2::norm(&cl.sys)?
+                    h2::norm(&cl.sys).map_err(|e| e.to_string())?
                 } else {
-                    h2::squared_norm(&cl.sys)?
+                    h2::squared_norm(&cl.sys).map_err(|e| e.to_string())?
                 };
                 if !v.is_finite() {
                     return Err(self.unstable(k, &cl));
@@ -267,7 +275,7 @@ impl LtiCheck {
     }
 
     /// What the report plots for this check at controller `c`.
-    pub fn curve(
+    pub(super) fn curve(
         &self,
         k: &LtiConstraint,
         c: &Controller,
@@ -277,7 +285,7 @@ impl LtiCheck {
         let cl = self.close(k, c, lin)?;
         Ok(match k.kind {
             LtiKind::Abscissa => LtiCurve::Poles {
-                poles: abscissa::eigenvalues(&cl.sys.a)?,
+                poles: abscissa::eigenvalues(&cl.sys.a).map_err(|e| e.to_string())?,
                 bound: k.bound,
             },
             LtiKind::Hinf(band) => {
@@ -323,7 +331,7 @@ fn violation(k: &LtiConstraint, measure: f64) -> f64 {
 
 /// The peak frequency and the largest `count` local peaks of the grid, at least 1% apart.
 fn kept_frequencies(cl: &ClosedLoop, band: Band, count: usize) -> Result<Vec<f64>, String> {
-    let peak = hinf::peak(&cl.sys, band)?;
+    let peak = hinf::peak(&cl.sys, band).map_err(|e| e.to_string())?;
     let mut kept = vec![peak.frequency];
     for &(w, _) in peak.local.iter().take(count) {
         if kept.iter().all(|&k| (w - k).abs() > 0.01 * k.min(w)) {

@@ -16,6 +16,7 @@
 //! deterministic, so serial and parallel runs give the same bits.
 
 pub mod envelope;
+mod error;
 mod evaluator;
 pub mod interconnect;
 pub mod lti_evaluate;
@@ -23,4 +24,5 @@ mod models;
 pub mod point;
 pub mod runner;
 
+pub use error::EvalError;
 pub use evaluator::Evaluator;

@@ -6,6 +6,7 @@
 //! them, each design the loop visits gets its own (the cache is emptied when it grows
 //! past [`CAPACITY`]; a linearization is deterministic, so this changes no result).
 
+use super::error::EvalError;
 use super::runner::Runner;
 use crate::fmu::Fmu;
 use crate::lti::LtiModel;
@@ -36,7 +37,7 @@ impl<'a> Models<'a> {
     }
 
     /// The linear model of `variant` with `parameters` at its initial operating point.
-    pub fn get(&self, variant: &str, parameters: &[(&str, f64)]) -> Result<Arc<LtiModel>, String> {
+    pub fn get(&self, variant: &str, parameters: &[(&str, f64)]) -> Result<Arc<LtiModel>, EvalError> {
         let key = (
             variant.to_owned(),
             parameters.iter().map(|(_, v)| v.to_bits()).collect(),
@@ -46,11 +47,14 @@ impl<'a> Models<'a> {
         }
         let owned: Vec<(String, f64)> = parameters.iter().map(|(n, v)| ((*n).to_owned(), *v)).collect();
         let lin = self.runner.linearize(variant, &owned)?;
-        let model = Arc::new(LtiModel::new(
-            lin,
-            self.fmu.description(),
-            &self.fmu.path().display().to_string(),
-        )?);
+        let model = Arc::new(
+            LtiModel::new(
+                lin,
+                self.fmu.description(),
+                &self.fmu.path().display().to_string(),
+            )
+            .map_err(EvalError::Setup)?,
+        );
         let mut cache = self.cache.lock().unwrap_or_else(|e| e.into_inner());
         if cache.len() >= CAPACITY {
             cache.clear();

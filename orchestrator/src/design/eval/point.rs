@@ -2,9 +2,10 @@
 //! frequency-domain values; and the responses at its perturbations ([`Sensitivities`]).
 
 use super::envelope::{Violation, signal_at, signal_values};
+use super::error::EvalError;
 use super::lti_evaluate::LtiValue;
 use crate::design::problem::{Objective, ObjectiveKind, SignalRef};
-use crate::design::solver::function::{Evaluated, max_violation};
+use crate::design::solver::function::Evaluated;
 use crate::trajectory::Trajectory;
 
 /// Responses and constraint values at one design.
@@ -27,13 +28,6 @@ pub struct Point {
     pub smooth: bool,
 }
 
-impl Point {
-    /// The largest violation over all constraints (0 when all are met).
-    pub fn max_violation(&self) -> f64 {
-        max_violation(self.f, self.g, self.smooth)
-    }
-}
-
 impl Evaluated for Point {
     fn kappa(&self) -> &[f64] {
         &self.kappa
@@ -50,9 +44,9 @@ impl Evaluated for Point {
 }
 
 /// The value of a response objective on its scenario's response.
-pub fn objective_value(obj: &Objective, traj: &Trajectory) -> Result<f64, String> {
+pub(super) fn objective_value(obj: &Objective, traj: &Trajectory) -> Result<f64, EvalError> {
     let Objective::Response { signal, kind, .. } = obj else {
-        return Err("not a response objective".into());
+        return Err(EvalError::Measure("not a response objective".into()));
     };
     let (t, z) = signal_values(traj, signal)?;
     let n = z.len();
@@ -87,12 +81,12 @@ impl Sensitivities {
     }
 
     /// `d F / d kappa_j` of a functional `F` of the response of scenario `s`.
-    pub fn derivative_of(
+    pub fn derivative_of<E>(
         &self,
         s: usize,
         j: usize,
-        f: impl Fn(&Trajectory) -> Result<f64, String>,
-    ) -> Result<f64, String> {
+        f: impl Fn(&Trajectory) -> Result<f64, E>,
+    ) -> Result<f64, E> {
         let h = self.steps[j];
         Ok(if self.central {
             (f(self.perturbed(s, j, false))? - f(self.perturbed(s, j, true))?) / (2.0 * h)
@@ -102,15 +96,18 @@ impl Sensitivities {
     }
 
     /// `d signal / d kappa_j` of scenario `s` at sample `k`.
-    pub fn derivative_at(&self, s: usize, signal: &SignalRef, j: usize, k: usize) -> Result<f64, String> {
-        let column = self.nominal[s]
-            .index(&signal.column)
-            .ok_or_else(|| format!("no signal '{}' in the closed-loop response", signal.column))?;
+    pub fn derivative_at(&self, s: usize, signal: &SignalRef, j: usize, k: usize) -> Result<f64, EvalError> {
+        let column = self.nominal[s].index(&signal.column).ok_or_else(|| {
+            EvalError::Measure(format!(
+                "no signal '{}' in the closed-loop response",
+                signal.column
+            ))
+        })?;
         self.derivative_of(s, j, |t| Ok(signal_at(t, column, signal.rate, k)))
     }
 
     /// `d signal / d kappa_j` on the grid of scenario `s`.
-    pub fn derivative(&self, s: usize, signal: &SignalRef, j: usize) -> Result<Vec<f64>, String> {
+    pub fn derivative(&self, s: usize, signal: &SignalRef, j: usize) -> Result<Vec<f64>, EvalError> {
         let n = self.nominal[s].len() - signal.rate as usize;
         (0..n).map(|k| self.derivative_at(s, signal, j, k)).collect()
     }

@@ -6,6 +6,7 @@
 //! into it; an isolated worker derives the same problem from the file and the
 //! [`Derived`] recipe.
 
+use super::error::ProblemError;
 use super::l1_constraint::L1Constraint;
 use super::linear_constraint::LinearConstraint;
 use super::schema::ParameterValue;
@@ -17,15 +18,17 @@ use crate::simulate::Setup;
 use crate::variables::StartValue;
 
 /// The problem `how` derives from `base` (the problem of a file with a `[worst_case]`).
-pub fn derive(base: &Problem, how: &Derived) -> Result<Problem, String> {
+pub fn derive(base: &Problem, how: &Derived) -> Result<Problem, ProblemError> {
     let wc = base
         .worst_case
         .as_ref()
-        .ok_or("a derived problem needs a [worst_case] section")?;
+        .ok_or("a derived problem needs a [worst_case] section".to_owned())
+        .map_err(ProblemError::Change)?;
     match how {
         Derived::Search { design } => search_problem(base, wc, design),
         Derived::Design { faults } => design_problem(base, wc, faults),
     }
+    .map_err(ProblemError::Change)
 }
 
 /// A number as a start value, as the problem file gives it.
@@ -341,7 +344,9 @@ upper = 0.8
     fn a_problem_without_a_worst_case_derives_nothing() {
         let text = BASE.replace("[worst_case]", "[unused]");
         let cut = &text[..text.find("[unused]").unwrap()];
-        let err = derive(&problem(cut), &Derived::Search { design: vec![0.0] }).unwrap_err();
+        let err = derive(&problem(cut), &Derived::Search { design: vec![0.0] })
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("[worst_case]"), "{err}");
     }
 }

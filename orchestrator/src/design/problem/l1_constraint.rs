@@ -111,7 +111,7 @@ fn read_table(path: &Path) -> Result<(Columns, Vec<f64>), String> {
 
 impl L1ConstraintSpec {
     /// The rows of the `i`-th spec (0-based), a table read relative to `base`.
-    pub fn load(&self, i: usize, base: &Path) -> Result<L1Rows, String> {
+    pub(super) fn load(&self, i: usize, base: &Path) -> Result<L1Rows, String> {
         let name = self
             .name
             .clone()
@@ -185,7 +185,7 @@ impl L1Rows {
     }
 
     /// The budget over the design vector `names`.
-    pub fn resolve(&self, names: &[&str]) -> Result<L1Constraint, String> {
+    pub(super) fn resolve(&self, names: &[&str]) -> Result<L1Constraint, String> {
         let mut rows = vec![vec![0.0; names.len()]; self.weights.len()];
         for (var, column) in &self.columns {
             let j = names.iter().position(|n| n == var).ok_or_else(|| {

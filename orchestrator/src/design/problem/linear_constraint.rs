@@ -63,7 +63,10 @@ impl LinearConstraint {
 }
 
 /// The rows of `specs` over the design variables `names`, in order.
-pub fn resolve(specs: &[LinearConstraintSpec], names: &[&str]) -> Result<Vec<LinearConstraint>, String> {
+pub(super) fn resolve(
+    specs: &[LinearConstraintSpec],
+    names: &[&str],
+) -> Result<Vec<LinearConstraint>, String> {
     let mut rows = Vec::new();
     for (i, spec) in specs.iter().enumerate() {
         let label = spec.label(i);

@@ -237,7 +237,7 @@ fn weight(spec: &Option<WeightSpec>, channels: usize, what: &str) -> Result<Stat
 
 impl LtiConstraint {
     /// A validated `[[abscissa]]`.
-    pub fn abscissa(spec: &AbscissaSpec, index: usize) -> Result<Self, String> {
+    pub(super) fn abscissa(spec: &AbscissaSpec, index: usize) -> Result<Self, String> {
         if !spec.bound.is_finite() {
             return Err(format!("abscissa {}: the bound must be finite", index + 1));
         }
@@ -258,7 +258,7 @@ impl LtiConstraint {
     }
 
     /// A validated `[[hinf]]`, `[[h2]]` or `[[variance]]` (`table` names which).
-    pub fn norm(spec: &NormSpec, table: &str, index: usize, c: &Controller) -> Result<Self, String> {
+    pub(super) fn norm(spec: &NormSpec, table: &str, index: usize, c: &Controller) -> Result<Self, String> {
         let name = spec
             .name
             .clone()

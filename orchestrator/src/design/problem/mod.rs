@@ -3,6 +3,7 @@
 //! kind of section.
 
 pub mod derived;
+pub mod error;
 pub mod l1_constraint;
 pub mod linear_constraint;
 pub mod lti_constraint;
@@ -13,6 +14,7 @@ pub mod validate;
 pub mod validated;
 pub mod worst_case;
 
+pub use error::ProblemError;
 pub use schema::ObjectiveKind;
 pub use validate::MAX_NAME_BYTES;
 pub use validated::{Envelope, InterfaceRequest, Objective, Problem, Scenario, SignalRef};

@@ -111,7 +111,13 @@ impl DesignSpace {
     }
 
     /// Adds FMU parameter `name` as a design variable with its start value and bounds.
-    pub fn add_parameter(&mut self, name: &str, start: f64, lower: f64, upper: f64) -> Result<(), String> {
+    pub(super) fn add_parameter(
+        &mut self,
+        name: &str,
+        start: f64,
+        lower: f64,
+        upper: f64,
+    ) -> Result<(), String> {
         if self.vars.iter().any(|v| v.name == name) {
             return Err(format!("'{name}' is a design variable twice"));
         }
@@ -147,14 +153,14 @@ impl DesignSpace {
     }
 
     /// Removes a variable: its gain keeps the start value.
-    pub fn fix(&mut self, name: &str) -> Result<(), String> {
+    pub(super) fn fix(&mut self, name: &str) -> Result<(), String> {
         let i = self.find(name)?;
         self.vars.remove(i);
         Ok(())
     }
 
     /// Sets the bounds of a variable.
-    pub fn bound(&mut self, name: &str, lower: f64, upper: f64) -> Result<(), String> {
+    pub(super) fn bound(&mut self, name: &str, lower: f64, upper: f64) -> Result<(), String> {
         if lower.is_nan() || upper.is_nan() || lower > upper {
             return Err(format!("lower bound {lower} is above upper bound {upper}"));
         }
@@ -165,7 +171,7 @@ impl DesignSpace {
     }
 
     /// Checks that the start gains lie inside their bounds.
-    pub fn check_start(&self, c: &Controller) -> Result<(), String> {
+    pub(super) fn check_start(&self, c: &Controller) -> Result<(), String> {
         for (v, x) in self.vars.iter().zip(self.get(c)) {
             if x < v.lower || x > v.upper {
                 return Err(format!(

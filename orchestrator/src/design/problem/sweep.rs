@@ -107,7 +107,7 @@ fn axis(spec: &AxisSpec, lti: &[LtiConstraint], key: &str) -> Result<Axis, Strin
 
 impl Sweep {
     /// Resolves `spec` against the problem's constraints.
-    pub fn new(spec: &SweepSpec, lti: &[LtiConstraint]) -> Result<Self, String> {
+    pub(super) fn new(spec: &SweepSpec, lti: &[LtiConstraint]) -> Result<Self, String> {
         let x = axis(&spec.x, lti, "sweep.x")?;
         let series = spec
             .series

@@ -4,6 +4,7 @@
 //! errors (a signal that is not a variable of the FMU, a bound on an unknown gain) name
 //! the key, and the line where the file has a position for it.
 
+use super::error::ProblemError;
 use super::l1_constraint::{self, L1Constraint};
 use super::linear_constraint::{LinearConstraint, resolve};
 use super::lti_constraint::LtiConstraint;
@@ -62,15 +63,18 @@ fn check_name(what: &str, name: &str) -> Result<(), String> {
 
 impl Problem {
     /// Reads and validates `path`. Errors start with the file name.
-    pub fn load(path: &Path) -> Result<Problem, String> {
-        let text = crate::files::read_text(path)?;
+    pub fn load(path: &Path) -> Result<Problem, ProblemError> {
+        let text = crate::files::read_text(path).map_err(ProblemError::Read)?;
         Self::from_text(path, &text)
     }
 
     /// Validates `text` as the content of `path` (relative paths in it are taken from
     /// `path`'s folder). Errors start with the file name.
-    pub fn from_text(path: &Path, text: &str) -> Result<Problem, String> {
-        parse(path, text).map_err(|e| format!("{}: {e}", path.display()))
+    pub fn from_text(path: &Path, text: &str) -> Result<Problem, ProblemError> {
+        parse(path, text).map_err(|reason| ProblemError::Invalid {
+            path: path.to_path_buf(),
+            reason,
+        })
     }
 }
 

@@ -1,6 +1,7 @@
 //! The validated problem: what every later layer reads. It holds no FMU, runs no
 //! simulation and solves nothing.
 
+use super::error::ProblemError;
 use super::l1_constraint::L1Constraint;
 use super::linear_constraint::LinearConstraint;
 use super::lti_constraint::{LtiConstraint, LtiKind};
@@ -189,12 +190,16 @@ impl Problem {
 
     /// Replaces the bound of the frequency-domain or stability constraint `name` (a
     /// norm bound must be positive).
-    pub fn set_bound(&mut self, name: &str, value: f64) -> Result<(), String> {
+    pub fn set_bound(&mut self, name: &str, value: f64) -> Result<(), ProblemError> {
         let k = self.lti.iter_mut().find(|k| k.name == name).ok_or_else(|| {
-            format!("--bound: no [[abscissa]], [[hinf]], [[h2]] or [[variance]] named '{name}'")
+            ProblemError::Change(format!(
+                "--bound: no [[abscissa]], [[hinf]], [[h2]] or [[variance]] named '{name}'"
+            ))
         })?;
         if !value.is_finite() || (k.kind != LtiKind::Abscissa && value <= 0.0) {
-            return Err(format!("--bound: '{name}' cannot have the bound {value}"));
+            return Err(ProblemError::Change(format!(
+                "--bound: '{name}' cannot have the bound {value}"
+            )));
         }
         k.bound = value;
         Ok(())

@@ -51,7 +51,7 @@ impl WorstCase {
     }
 
     /// Checks the section against the rest of the problem file.
-    pub fn check(
+    pub(super) fn check(
         &self,
         designed: &[String],
         has_controller: bool,

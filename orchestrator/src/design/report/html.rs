@@ -4,6 +4,7 @@
 //! the rounds of a worst-case run, and the plots the run wrote; for a sweep, its table
 //! and its plot.
 
+use super::ReportError;
 use serde_json::Value;
 use std::fmt::Write;
 use std::path::Path;
@@ -213,7 +214,12 @@ fn rounds(wc: &Value) -> String {
 
 /// Writes `report.html` in `dir` for a design run: `result` is its `result.json` and
 /// `plots` the SVG files it wrote there, in the order shown.
-pub fn write_design_report(dir: &Path, title: &str, result: &Value, plots: &[String]) -> Result<(), String> {
+pub(super) fn write_design_report(
+    dir: &Path,
+    title: &str,
+    result: &Value,
+    plots: &[String],
+) -> Result<(), String> {
     let mut body = status(result);
     body.push_str(&headline(result));
     body.push_str("<h2>Constraints</h2>\n");
@@ -234,7 +240,11 @@ pub fn write_design_report(dir: &Path, title: &str, result: &Value, plots: &[Str
 
 /// Writes `report.html` in `dir` for a sweep: its table (`csv`, the text of `sweep.csv`)
 /// and `sweep.svg`.
-pub fn write_sweep_report(dir: &Path, title: &str, csv: &str) -> Result<(), String> {
+pub fn write_sweep_report(dir: &Path, title: &str, csv: &str) -> Result<(), ReportError> {
+    sweep_report(dir, title, csv).map_err(ReportError::Write)
+}
+
+fn sweep_report(dir: &Path, title: &str, csv: &str) -> Result<(), String> {
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
     let rows: Vec<Vec<(String, &str)>> = lines

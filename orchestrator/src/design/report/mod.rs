@@ -3,7 +3,10 @@
 //! `convergence.svg` and `report.html` (see [`super::html`]); and the constraint table of
 //! `fmusyn check`.
 
+mod error;
 pub mod html;
+
+pub use error::ReportError;
 
 use crate::design::eval::envelope::signal_values;
 use crate::design::eval::lti_evaluate::LtiCurve;
@@ -11,6 +14,7 @@ use crate::design::eval::point::Point;
 use crate::design::problem::lti_constraint::LtiKind;
 use crate::design::problem::{Envelope, Problem};
 use crate::design::settings::Stage;
+use crate::design::solver::function::Evaluated;
 use crate::design::solver::solution::{Outcome, Record};
 pub use crate::files::write_atomic;
 use crate::plot::{Panel, SigmaPlot, write_poles_svg, write_sigma_svg, write_svg};
@@ -127,7 +131,11 @@ pub fn result_json(
 
 /// Reads the design of a `result.json` (or any JSON with a `design` map) as a vector in
 /// the problem's variable order.
-pub fn read_design(problem: &Problem, path: &Path) -> Result<Vec<f64>, String> {
+pub fn read_design(problem: &Problem, path: &Path) -> Result<Vec<f64>, ReportError> {
+    design_of(problem, path).map_err(ReportError::Design)
+}
+
+fn design_of(problem: &Problem, path: &Path) -> Result<Vec<f64>, String> {
     let text = crate::files::read_text(path)?;
     let v: Value = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
     let design = v
@@ -148,7 +156,7 @@ pub fn read_design(problem: &Problem, path: &Path) -> Result<Vec<f64>, String> {
 }
 
 /// Writes `history.csv`: one row per iteration of every stage.
-pub fn write_history(path: &Path, history: &[(Stage, Record)]) -> Result<(), String> {
+pub fn write_history(path: &Path, history: &[(Stage, Record)]) -> Result<(), ReportError> {
     use std::fmt::Write;
     let mut s = String::from("stage,iteration,f,g,max_violation,step_norm,xi,delta,simulations,time_s\n");
     for (stage, r) in history {
@@ -163,7 +171,7 @@ pub fn write_history(path: &Path, history: &[(Stage, Record)]) -> Result<(), Str
             r.iteration, r.f, r.max_violation, r.step_norm, r.xi, r.delta, r.simulations, r.time_s
         );
     }
-    std::fs::write(path, s).map_err(|e| format!("{}: {e}", path.display()))
+    std::fs::write(path, s).map_err(|e| ReportError::Write(format!("{}: {e}", path.display())))
 }
 
 fn bound_line(points: &[(f64, f64)], t_end: f64, scale: f64) -> Vec<(f64, f64)> {
@@ -195,7 +203,7 @@ fn envelope_panel(
     last: &crate::trajectory::Trajectory,
 ) -> Result<Panel, String> {
     let series = |t: &crate::trajectory::Trajectory| -> Result<Vec<(f64, f64)>, String> {
-        let (times, z) = signal_values(t, &env.signal)?;
+        let (times, z) = signal_values(t, &env.signal).map_err(|e| e.to_string())?;
         Ok(times
             .into_iter()
             .zip(z.into_iter().map(|v| v / env.scale))
@@ -331,11 +339,22 @@ pub fn write_all(
     history: &[(Stage, Record)],
     result: &Value,
     curves: &[CurvePair],
+) -> Result<(), ReportError> {
+    write_files(dir, problem, outcome, history, result, curves).map_err(ReportError::Write)
+}
+
+fn write_files(
+    dir: &Path,
+    problem: &Problem,
+    outcome: &Outcome<Point>,
+    history: &[(Stage, Record)],
+    result: &Value,
+    curves: &[CurvePair],
 ) -> Result<(), String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let text = serde_json::to_string_pretty(result).map_err(|e| e.to_string())?;
     write_atomic(&dir.join("result.json"), text.as_bytes())?;
-    write_history(&dir.join("history.csv"), history)?;
+    write_history(&dir.join("history.csv"), history).map_err(|e| e.to_string())?;
     let files = ReportFiles::of(problem);
     for s in plotted_scenarios(&outcome.best) {
         let scenario = &problem.scenarios[s];

@@ -4,6 +4,7 @@
 //! `s_k >= |c_k + a_k . h|`, `sum_k w_k s_k <= upper`); the worst-case search walks it
 //! by hit-and-run and along rays to its boundary.
 
+use super::error::NoProjection;
 use super::qp::{SparseRow, constraint_matrix, tight_settings};
 use crate::design::problem::l1_constraint::L1Constraint;
 use crate::design::problem::linear_constraint::LinearConstraint;
@@ -96,7 +97,7 @@ impl FeasibleSet {
     }
 
     /// The point nearest to `x` (Euclidean, relative to the box widths) in the set.
-    pub fn project(&self, x: &[f64]) -> Result<Vec<f64>, String> {
+    pub fn project(&self, x: &[f64]) -> Result<Vec<f64>, NoProjection> {
         let q = x.len();
         // Scaled variables y = (z - x) / s, s the box widths.
         let s = self.widths();
@@ -120,20 +121,21 @@ impl FeasibleSet {
             vec![1.0; q],
         );
         let cones = [NonnegativeConeT(b.len())];
-        let mut solver = DefaultSolver::new(&p, &vec![0.0; n], &a, &b, &cones, tight_settings()?)
-            .map_err(|e| format!("projection setup: {e:?}"))?;
+        let settings = tight_settings().map_err(NoProjection)?;
+        let mut solver = DefaultSolver::new(&p, &vec![0.0; n], &a, &b, &cones, settings)
+            .map_err(|e| NoProjection(format!("projection setup: {e:?}")))?;
         solver.solve();
         match solver.solution.status {
             SolverStatus::Solved | SolverStatus::AlmostSolved => {}
             SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
-                return Err(
+                return Err(NoProjection(
                     "the linear constraints, the L1 budgets and the bounds leave no feasible design".into(),
-                );
+                ));
             }
             other => {
-                return Err(format!(
+                return Err(NoProjection(format!(
                     "the projection onto the linear constraints failed ({other:?})"
-                ));
+                )));
             }
         }
         // The interior point ends within its tolerance of the boundary: clamp to the box.
@@ -301,7 +303,7 @@ mod tests {
             rows: vec![row(vec![1.0, 1.0], 5.0, f64::INFINITY)],
             ..set
         };
-        let e = set.project(&[1.0, 1.0]).unwrap_err();
+        let e = set.project(&[1.0, 1.0]).unwrap_err().to_string();
         assert!(e.contains("no feasible design"), "{e}");
     }
 

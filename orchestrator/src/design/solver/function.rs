@@ -39,12 +39,14 @@ pub fn max_violation(f: f64, g: Option<f64>, smooth: bool) -> f64 {
 pub trait DesignFunction {
     /// An evaluated design, with whatever the caller reports of it.
     type Point: Evaluated;
+    /// Why a design cannot be evaluated (an FMU error, a NaN, a lost worker).
+    type Error: std::error::Error;
 
     /// The design `kappa` evaluated.
-    fn evaluate(&self, kappa: &[f64]) -> Result<Self::Point, String>;
+    fn evaluate(&self, kappa: &[f64]) -> Result<Self::Point, Self::Error>;
 
     /// The design `kappa` evaluated, with the pieces of its tangent model.
-    fn linearize(&self, kappa: &[f64]) -> Result<(Self::Point, Vec<Piece>), String>;
+    fn linearize(&self, kappa: &[f64]) -> Result<(Self::Point, Vec<Piece>), Self::Error>;
 
     /// Evaluations spent so far (simulations, for an FMU), for the history.
     fn simulations(&self) -> usize;

@@ -3,6 +3,7 @@
 //! never an FMU, a simulation or a problem file.
 
 mod bfgs;
+pub mod error;
 pub mod feasible_set;
 pub mod function;
 pub mod optimizer;

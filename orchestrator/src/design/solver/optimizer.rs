@@ -14,6 +14,7 @@
 //! the tangent program again (at most 6 times).
 
 use super::bfgs::update_bfgs;
+use super::error::SolverError;
 use super::feasible_set::FeasibleSet;
 use super::function::{DesignFunction, Evaluated};
 use super::solution::{Checkpoint, Outcome, Record, Status, Timing, TrialFailure};
@@ -55,7 +56,7 @@ impl Optimizer<'_> {
         from: Checkpoint,
         stop: &AtomicBool,
         observe: impl FnMut(&Record, &F::Point, &Checkpoint),
-    ) -> Result<Outcome<F::Point>, String> {
+    ) -> Result<Outcome<F::Point>, SolverError<F::Error>> {
         run(ev, initial, from, self.options, &self.set, stop, observe)
     }
 }
@@ -68,7 +69,7 @@ fn run<F: DesignFunction>(
     set: &FeasibleSet,
     stop: &AtomicBool,
     mut observe: impl FnMut(&Record, &F::Point, &Checkpoint),
-) -> Result<Outcome<F::Point>, String> {
+) -> Result<Outcome<F::Point>, SolverError<F::Error>> {
     let (lower, upper) = (&set.lower, &set.upper);
     let start = Instant::now();
     let time_offset = from.history.last().map_or(0.0, |r| r.time_s);
@@ -84,11 +85,11 @@ fn run<F: DesignFunction>(
         from.kappa = set.project(&from.kappa)?;
     }
     let t = Instant::now();
-    let (mut point, mut pieces) = ev.linearize(&from.kappa)?;
+    let (mut point, mut pieces) = ev.linearize(&from.kappa).map_err(SolverError::Function)?;
     let initial = if from.kappa == initial {
         point.clone()
     } else {
-        ev.evaluate(initial)?
+        ev.evaluate(initial).map_err(SolverError::Function)?
     };
     timed(&mut sim_s, t);
     let record = |it: usize, p: &F::Point, step: f64, xi: f64, delta: f64| Record {
@@ -206,7 +207,7 @@ fn run<F: DesignFunction>(
                     Err(error) => failures.push(TrialFailure {
                         iteration: it + 1,
                         xi,
-                        error,
+                        error: error.to_string(),
                     }),
                 }
                 xi *= o.beta;
@@ -338,13 +339,19 @@ mod tests {
         }
     }
 
+    /// The error of a design where a toy function has no value.
+    #[derive(Debug, thiserror::Error)]
+    #[error("no value at {0:?}")]
+    struct NoValue(Vec<f64>);
+
     impl DesignFunction for Toy {
         type Point = Value;
+        type Error = NoValue;
 
-        fn evaluate(&self, kappa: &[f64]) -> Result<Value, String> {
+        fn evaluate(&self, kappa: &[f64]) -> Result<Value, NoValue> {
             self.calls.fetch_add(1, Ordering::Relaxed);
             if (self.broken)(kappa) {
-                return Err(format!("no value at {kappa:?}"));
+                return Err(NoValue(kappa.to_vec()));
             }
             let max = |hard: bool| {
                 (self.pieces.iter().filter(|p| p.hard == hard))
@@ -363,7 +370,7 @@ mod tests {
             })
         }
 
-        fn linearize(&self, kappa: &[f64]) -> Result<(Value, Vec<Piece>), String> {
+        fn linearize(&self, kappa: &[f64]) -> Result<(Value, Vec<Piece>), NoValue> {
             let value = self.evaluate(kappa)?;
             let mut pieces: Vec<Piece> = (self.pieces.iter())
                 .map(|p| Piece {

@@ -29,7 +29,7 @@ pub fn constraint_matrix(rows: &[SparseRow], n: usize) -> (CscMatrix<f64>, Vec<f
 }
 
 /// Clarabel's settings for the small QPs of the design loop: quiet, tight tolerances.
-pub fn tight_settings() -> Result<DefaultSettings<f64>, String> {
+pub(super) fn tight_settings() -> Result<DefaultSettings<f64>, String> {
     DefaultSettingsBuilder::default()
         .verbose(false)
         .tol_gap_abs(1e-12)

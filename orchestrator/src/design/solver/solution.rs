@@ -1,6 +1,8 @@
 //! What a run of Algorithm 1 gives and leaves behind: its status, history, failed trials,
 //! timing, and the checkpoint it resumes from.
 
+use super::error::InvalidCheckpoint;
+
 /// Why the run ended. Not converging is an outcome, not an error.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -80,50 +82,54 @@ pub struct Checkpoint {
 impl Checkpoint {
     /// Checks a state read back from a file against a problem with `q` design variables:
     /// every length, and every number finite.
-    pub fn validate(&self, q: usize) -> Result<(), String> {
+    pub fn validate(&self, q: usize) -> Result<(), InvalidCheckpoint> {
         if self.kappa.len() != q {
-            return Err(format!(
+            return Err(InvalidCheckpoint(format!(
                 "the design has {} values; the problem has {q} design variables",
                 self.kappa.len()
-            ));
+            )));
         }
         if let Some(v) = self.kappa.iter().find(|v| !v.is_finite()) {
-            return Err(format!("the design has the value {v}, which is not finite"));
+            return Err(InvalidCheckpoint(format!(
+                "the design has the value {v}, which is not finite"
+            )));
         }
         if !(self.delta.is_finite() && self.delta > 0.0) {
-            return Err(format!(
+            return Err(InvalidCheckpoint(format!(
                 "the trust weight {} is not a positive number",
                 self.delta
-            ));
+            )));
         }
         if !(self.metric.is_empty() || self.metric.len() == q * q) {
-            return Err(format!(
+            return Err(InvalidCheckpoint(format!(
                 "the metric has {} entries, not {} ({q} x {q})",
                 self.metric.len(),
                 q * q
-            ));
+            )));
         }
         if self.metric.iter().any(|v| !v.is_finite()) {
-            return Err("the metric has a value that is not finite".into());
+            return Err(InvalidCheckpoint(
+                "the metric has a value that is not finite".into(),
+            ));
         }
         // A started run has its row 0 and one row per iteration; a new one has none.
         let fresh = self.history.is_empty() && self.iteration == 0;
         if !fresh && self.history.len() != self.iteration + 1 {
-            return Err(format!(
+            return Err(InvalidCheckpoint(format!(
                 "{} history rows for {} iterations",
                 self.history.len(),
                 self.iteration
-            ));
+            )));
         }
         if let Some(r) = self
             .history
             .iter()
             .find(|r| !(r.f.is_finite() && r.max_violation.is_finite()))
         {
-            return Err(format!(
+            return Err(InvalidCheckpoint(format!(
                 "history row {} has a value that is not finite",
                 r.iteration
-            ));
+            )));
         }
         Ok(())
     }

@@ -11,6 +11,7 @@
 //! with `c_i = phi_i - f - mu g+` for soft pieces (objective branch of the progress
 //! function (16)) and `c_i = phi_i - g+` for hard ones (constraint branch).
 
+use super::error::NoStep;
 use super::feasible_set::StepConstraints;
 use super::function::Piece;
 use super::qp::{SparseRow, constraint_matrix, tight_settings};
@@ -78,7 +79,7 @@ pub fn solve(
     lower: &[f64],
     upper: &[f64],
     constraints: &StepConstraints,
-) -> Result<Tangent, String> {
+) -> Result<Tangent, NoStep> {
     let q = lower.len();
     // Variables: t, then h, then the budgets' auxiliary variables.
     let n = q + 1 + constraints.extra;
@@ -127,10 +128,10 @@ pub fn solve(
     let p = CscMatrix::new(n, n, pcol, prow, pval);
     let mut lin = vec![0.0; n];
     lin[0] = 1.0;
-    let settings = tight_settings()?;
+    let settings = tight_settings().map_err(NoStep)?;
     let cones = [NonnegativeConeT(m)];
-    let mut solver =
-        DefaultSolver::new(&p, &lin, &a, &b, &cones, settings).map_err(|e| format!("QP setup: {e:?}"))?;
+    let mut solver = DefaultSolver::new(&p, &lin, &a, &b, &cones, settings)
+        .map_err(|e| NoStep(format!("QP setup: {e:?}")))?;
     solver.solve();
     // A stalled interior point (insufficient progress, iteration cap) still returns its
     // last iterate; it is only a search direction, which the line search accepts or not.
@@ -139,14 +140,14 @@ pub fn solve(
         | SolverStatus::AlmostSolved
         | SolverStatus::InsufficientProgress
         | SolverStatus::MaxIterations => {}
-        other => return Err(format!("the tangent QP was not solved ({other:?})")),
+        other => return Err(NoStep(format!("the tangent QP was not solved ({other:?})"))),
     }
     let h = solver.solution.x[1..=q].to_vec();
     if h.iter().any(|v| !v.is_finite()) {
-        return Err(format!(
+        return Err(NoStep(format!(
             "the tangent QP was not solved ({:?})",
             solver.solution.status
-        ));
+        )));
     }
     Ok(Tangent {
         model: model_value(rows, &h),

@@ -16,6 +16,7 @@
 
 mod search;
 
+use crate::design::drivers::error::DriverError;
 use crate::design::drivers::optimize::optimize_from;
 use crate::design::eval::Evaluator;
 use crate::design::eval::point::Point;
@@ -23,6 +24,7 @@ use crate::design::eval::runner::Isolation;
 use crate::design::problem::Problem;
 use crate::design::problem::derived::derive;
 use crate::design::problem::worst_case::{Derived, WorstCase};
+use crate::design::solver::error::InvalidCheckpoint;
 use crate::design::solver::solution::Outcome;
 use crate::fmu::Fmu;
 pub use search::Evidence;
@@ -105,9 +107,9 @@ fn run(
     start: Vec<f64>,
     isolation: Option<Isolation>,
     stop: &AtomicBool,
-) -> Result<Outcome<Point>, String> {
+) -> Result<Outcome<Point>, DriverError> {
     let ev = Evaluator::build(p, fmu, false, isolation)?;
-    optimize_from(&ev, &start, stop)
+    Ok(optimize_from(&ev, &start, stop)?)
 }
 
 /// The sequential iterating search from the problem's start design, or on from the
@@ -121,8 +123,10 @@ pub fn design_worst_case(
     stop: &AtomicBool,
     done: Vec<Round>,
     mut progress: impl FnMut(&Round),
-) -> Result<WorstCaseOutcome, String> {
-    let wc = base.worst_case.clone().ok_or("the problem has no [worst_case]")?;
+) -> Result<WorstCaseOutcome, DriverError> {
+    let wc = (base.worst_case.clone())
+        .ok_or_else(|| DriverError::WorstCase("the problem has no [worst_case]".into()))?;
+    let unfit = |m: String| DriverError::Checkpoint(InvalidCheckpoint(m));
     let search = Search {
         base,
         wc: &wc,
@@ -134,31 +138,33 @@ pub fn design_worst_case(
     let mut rounds = done;
     for (k, r) in rounds.iter().enumerate() {
         if r.round != k || r.design.len() != base.space.vars.len() || r.worst.len() != wc.parameters.len() {
-            return Err(format!(
+            return Err(unfit(format!(
                 "round {} does not fit the problem's variables or order",
                 r.round
-            ));
+            )));
         }
         let numbers = r.design.iter().chain(&r.worst).chain([&r.e_max]);
         if numbers.chain(&r.e_min).chain(&r.gap).any(|v| !v.is_finite()) {
-            return Err(format!("round {} has a value that is not finite", r.round));
+            return Err(unfit(format!("round {} has a value that is not finite", r.round)));
         }
     }
     if let Some(r) = rounds.last() {
         if r.gap.is_some_and(|g| g < wc.tolerance) {
-            return Err(format!("the run converged already in round {}", r.round));
+            return Err(unfit(format!("the run converged already in round {}", r.round)));
         }
         if r.round >= wc.rounds {
-            return Err(format!(
+            return Err(unfit(format!(
                 "all {} rounds are done already (raise worst_case.rounds to go on)",
                 wc.rounds
-            ));
+            )));
         }
     } else {
         let kappa = base.space.get(&base.controller);
         let found = search.worst(&kappa, &[], 0)?;
         if stopped() {
-            return Err("interrupted in round 0, before any design".into());
+            return Err(DriverError::WorstCase(
+                "interrupted in round 0, before any design".into(),
+            ));
         }
         rounds.push(Round {
             round: 0,

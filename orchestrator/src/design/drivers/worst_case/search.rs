@@ -11,12 +11,14 @@
 //! 4. the largest value found, with its evidence: how many local searches ran and how many
 //!    ended within 0.1% of it.
 
+use crate::design::drivers::error::DriverError;
 use crate::design::drivers::optimize::optimize_from;
-use crate::design::eval::Evaluator;
 use crate::design::eval::runner::Isolation;
+use crate::design::eval::{EvalError, Evaluator};
 use crate::design::problem::Problem;
 use crate::design::problem::derived::{derive, fault_order};
 use crate::design::problem::worst_case::{Derived, WorstCase};
+use crate::design::solver::error::SolverError;
 use crate::design::solver::feasible_set::FeasibleSet;
 use crate::fmu::Fmu;
 use rayon::prelude::*;
@@ -123,7 +125,7 @@ fn corners(set: &FeasibleSet, count: usize, rng: &mut fastrand::Rng) -> Vec<Vec<
 impl Search<'_> {
     /// The worst fault of design `kappa` over the fault set; `known` are the worst faults
     /// of earlier rounds (in the order of `worst_case.parameters`), each a candidate.
-    pub fn worst(&self, kappa: &[f64], known: &[Vec<f64>], round: usize) -> Result<Found, String> {
+    pub fn worst(&self, kappa: &[f64], known: &[Vec<f64>], round: usize) -> Result<Found, DriverError> {
         let wc = self.wc;
         let p = derive(
             self.base,
@@ -157,7 +159,7 @@ impl Search<'_> {
             zero
         } else {
             set.project(&zero)
-                .map_err(|e| format!("worst_case: the fault set is empty: {e}"))?
+                .map_err(|e| DriverError::WorstCase(format!("worst_case: the fault set is empty: {e}")))?
         };
         let mut candidates: Vec<Vec<f64>> = known.iter().map(|f| to_search(f)).collect();
         candidates.push(center.clone());
@@ -169,7 +171,7 @@ impl Search<'_> {
 
         // One simulation per candidate: the objective where the limits hold.
         let scale = p.objective_scale;
-        let value_at = |x: &[f64]| -> Result<Option<f64>, String> {
+        let value_at = |x: &[f64]| -> Result<Option<f64>, EvalError> {
             let point = ev.evaluate(x)?;
             Ok(point.g.is_none_or(|g| g <= 0.0).then_some(-point.f * scale))
         };
@@ -185,7 +187,7 @@ impl Search<'_> {
         // An interior-point step may end a hair outside a row or budget: the end is pulled
         // back along its ray from the center onto the set and simulated there.
         // Each end and its value (none where the limits fail).
-        type End = Result<(Vec<f64>, Option<f64>), String>;
+        type End = Result<(Vec<f64>, Option<f64>), SolverError<EvalError>>;
         let local: Vec<End> = chosen
             .par_iter()
             .map(|&i| {
@@ -195,7 +197,7 @@ impl Search<'_> {
                     return Ok((o.best.kappa.clone(), feasible.then_some(-o.best.f * scale)));
                 }
                 let x = set.toward(&center, &o.best.kappa);
-                let value = value_at(&x)?;
+                let value = value_at(&x).map_err(SolverError::Function)?;
                 Ok((x, value))
             })
             .collect();
@@ -224,9 +226,11 @@ impl Search<'_> {
                 }
             }
         }
-        let (x, value) = best.ok_or_else(|| match first_error {
-            Some(e) => format!("worst_case: no candidate fault met the limits (a search failed: {e})"),
-            None => "worst_case: no candidate fault met the limits".into(),
+        let (x, value) = best.ok_or_else(|| {
+            DriverError::WorstCase(match first_error {
+                Some(e) => format!("worst_case: no candidate fault met the limits (a search failed: {e})"),
+                None => "worst_case: no candidate fault met the limits".into(),
+            })
         })?;
         let within = (ends.iter())
             .filter(|v| **v >= value - AGREEMENT * value.abs())

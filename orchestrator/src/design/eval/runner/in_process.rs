@@ -2,6 +2,7 @@
 //! through Model Exchange, all in this process (what an isolated worker runs, too).
 
 use super::job::Runner;
+use crate::design::eval::EvalError;
 use crate::design::problem::{InterfaceRequest, Problem};
 use crate::drive::Drive;
 use crate::fmu::{Fmu, Instance, ModelDescription, VarType};
@@ -14,7 +15,11 @@ use std::sync::Mutex;
 /// Checks every name of the problem against the FMU (controls are inputs, measured and
 /// constrained signals are numeric outputs, frozen states and designed parameters
 /// exist) and chooses the interface the scenarios run on.
-pub fn check_names(problem: &Problem, fmu: &Fmu) -> Result<Interface, String> {
+pub fn check_names(problem: &Problem, fmu: &Fmu) -> Result<Interface, EvalError> {
+    names(problem, fmu).map_err(EvalError::Setup)
+}
+
+fn names(problem: &Problem, fmu: &Fmu) -> Result<Interface, String> {
     let md = fmu.description();
     let has = |name: &str, causality: &str| md.variable(name).is_some_and(|v| v.causality == causality);
     let c = &problem.controller;
@@ -63,11 +68,15 @@ pub fn check_names(problem: &Problem, fmu: &Fmu) -> Result<Interface, String> {
             return Err(format!("plant.design: '{name}' is not a parameter of {file}"));
         }
     }
-    choose_interface(&problem.interface, md).map_err(|e| format!("{file}: {e}"))
+    interface(&problem.interface, md).map_err(|e| format!("{file}: {e}"))
 }
 
 /// The interface the problem's `request` gets on the FMU described by `md`.
-pub fn choose_interface(request: &InterfaceRequest, md: &ModelDescription) -> Result<Interface, String> {
+pub fn choose_interface(request: &InterfaceRequest, md: &ModelDescription) -> Result<Interface, EvalError> {
+    interface(request, md).map_err(EvalError::Setup)
+}
+
+fn interface(request: &InterfaceRequest, md: &ModelDescription) -> Result<Interface, String> {
     let mut options = model_exchange::Options::for_model(md, request.solver, request.tolerance)
         .map_err(|e| format!("plant.tolerance: {e}"))?;
     options.time_base = request.time_base;
@@ -90,7 +99,7 @@ pub struct InProcess<'a> {
 
 impl<'a> InProcess<'a> {
     /// A runner for `problem` on `fmu`, whose names are checked first.
-    pub fn new(problem: &'a Problem, fmu: &'a Fmu) -> Result<Self, String> {
+    pub fn new(problem: &'a Problem, fmu: &'a Fmu) -> Result<Self, EvalError> {
         Ok(InProcess {
             interface: check_names(problem, fmu)?,
             problem,
@@ -102,12 +111,12 @@ impl<'a> InProcess<'a> {
 
 impl Runner for InProcess<'_> {
     /// The closed-loop response of scenario `s` on the FMU with design `kappa`.
-    fn simulate(&self, s: usize, kappa: &[f64]) -> Result<Trajectory, String> {
+    fn simulate(&self, s: usize, kappa: &[f64]) -> Result<Trajectory, EvalError> {
         let problem = self.problem;
         let scenario = problem
             .scenarios
             .get(s)
-            .ok_or_else(|| format!("no scenario {s}"))?;
+            .ok_or_else(|| EvalError::Setup(format!("no scenario {s}")))?;
         let controller = problem.controller_at(kappa);
         let drive = Drive {
             inputs: scenario.inputs.clone(),
@@ -125,7 +134,7 @@ impl Runner for InProcess<'_> {
             None => (
                 self.fmu
                     .instantiate(self.interface.kind(), "design")
-                    .map_err(|e| e.to_string())?,
+                    .map_err(|e| EvalError::Job(e.to_string()))?,
                 true,
             ),
         };
@@ -142,14 +151,14 @@ impl Runner for InProcess<'_> {
         .map(|(traj, _)| traj)
         .map_err(|f| f.error.to_string());
         self.pool.lock().unwrap_or_else(|e| e.into_inner()).push(inst);
-        result.map_err(|e| format!("scenario '{}': {e}", scenario.name))
+        result.map_err(|e| EvalError::Job(format!("scenario '{}': {e}", scenario.name)))
     }
 
     /// The linearization of `variant` with the designed `parameters`, frozen states left
     /// out.
-    fn linearize(&self, variant: &str, parameters: &[(String, f64)]) -> Result<Linearization, String> {
+    fn linearize(&self, variant: &str, parameters: &[(String, f64)]) -> Result<Linearization, EvalError> {
         if !self.problem.variants.contains_key(variant) {
-            return Err(format!("no plant variant '{variant}'"));
+            return Err(EvalError::Setup(format!("no plant variant '{variant}'")));
         }
         let parameters: Vec<(&str, f64)> = parameters.iter().map(|(n, v)| (n.as_str(), *v)).collect();
         let setup = Setup {
@@ -158,8 +167,13 @@ impl Runner for InProcess<'_> {
             step: 1.0,
             start_values: self.problem.start_values(variant, &parameters),
         };
-        let lin = linearize(self.fmu, &setup).map_err(|e| format!("linearizing variant '{variant}': {e}"))?;
-        lin.freeze(&self.problem.frozen_states)
-            .map_err(|e| format!("plant.frozen_states: {e} of {}", self.fmu.path().display()))
+        let lin = linearize(self.fmu, &setup)
+            .map_err(|e| EvalError::Job(format!("linearizing variant '{variant}': {e}")))?;
+        lin.freeze(&self.problem.frozen_states).map_err(|e| {
+            EvalError::Setup(format!(
+                "plant.frozen_states: {e} of {}",
+                self.fmu.path().display()
+            ))
+        })
     }
 }

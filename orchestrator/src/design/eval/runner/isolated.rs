@@ -14,6 +14,7 @@
 
 use super::in_process::InProcess;
 use super::job::{Done, Job, Runner};
+use crate::design::eval::EvalError;
 use crate::design::problem::Problem;
 use crate::design::problem::derived::derive;
 use crate::design::problem::worst_case::Derived;
@@ -69,7 +70,7 @@ enum Reply {
     Ready,
     Trajectory(Trajectory),
     Linearization(Box<Linearization>),
-    Error(String),
+    Error(EvalError),
 }
 
 fn write_frame(w: &mut impl Write, message: &impl Serialize) -> io::Result<()> {
@@ -219,19 +220,20 @@ impl Workers {
     }
 
     /// An idle worker, or a new one that has read the problem.
-    fn take(&self) -> Result<Worker, String> {
+    fn take(&self) -> Result<Worker, Failed> {
         if let Some(w) = self.idle.lock().unwrap_or_else(|e| e.into_inner()).pop() {
             return Ok(w);
         }
         let program = self.isolation.program.display();
-        let mut w =
-            Worker::spawn(&self.isolation).map_err(|e| format!("starting the worker {program}: {e}"))?;
+        let lost = |m: String| Failed::Lost(EvalError::Lost(m));
+        let mut w = Worker::spawn(&self.isolation)
+            .map_err(|e| Failed::Lost(EvalError::Setup(format!("starting the worker {program}: {e}"))))?;
         self.started.fetch_add(1, Ordering::Relaxed);
         match w.exchange(&self.hello, self.isolation.timeout) {
             Ok(Reply::Ready) => Ok(w),
-            Ok(Reply::Error(e)) => Err(e),
-            Ok(_) => Err(format!("the worker {program} answered out of turn")),
-            Err(lost) => Err(format!("starting a worker: {}", self.describe(lost))),
+            Ok(Reply::Error(e)) => Err(Failed::Lost(e)),
+            Ok(_) => Err(lost(format!("the worker {program} answered out of turn"))),
+            Err(how) => Err(lost(format!("starting a worker: {}", self.describe(how)))),
         }
     }
 
@@ -247,27 +249,33 @@ impl Workers {
     }
 
     /// One request on a worker; a lost worker is dropped, a healthy one goes back.
-    /// `Err(Ok(e))` is the worker's own error message (it names what failed), `Err(Err(e))`
-    /// says how the worker was lost.
-    fn call(&self, request: &Request) -> Result<Reply, Result<String, String>> {
-        let mut w = self.take().map_err(Err)?;
+    fn call(&self, request: &Request) -> Result<Reply, Failed> {
+        let mut w = self.take()?;
         match w.exchange(request, self.isolation.timeout) {
             Ok(Reply::Error(e)) => {
                 self.idle.lock().unwrap_or_else(|e| e.into_inner()).push(w);
-                Err(Ok(e))
+                Err(Failed::Answered(e))
             }
             Ok(reply) => {
                 self.idle.lock().unwrap_or_else(|e| e.into_inner()).push(w);
                 Ok(reply)
             }
-            Err(lost) => Err(Err(self.describe(lost))),
+            Err(how) => Err(Failed::Lost(EvalError::Lost(self.describe(how)))),
         }
     }
 }
 
+/// How a request on a worker failed.
+enum Failed {
+    /// The worker's own error, which names what failed.
+    Answered(EvalError),
+    /// No worker could start, or the worker was lost: the error says how, not in which job.
+    Lost(EvalError),
+}
+
 impl Runner for Workers {
     /// The closed-loop response of scenario `scenario` with design `kappa`.
-    fn simulate(&self, scenario: usize, kappa: &[f64]) -> Result<Trajectory, String> {
+    fn simulate(&self, scenario: usize, kappa: &[f64]) -> Result<Trajectory, EvalError> {
         let name = self.scenarios.get(scenario).map_or("?", String::as_str);
         let request = Request::Simulate {
             scenario,
@@ -275,25 +283,27 @@ impl Runner for Workers {
         };
         match self.call(&request) {
             Ok(Reply::Trajectory(t)) => Ok(t),
-            Ok(_) => Err(format!("scenario '{name}': the worker answered out of turn")),
-            Err(Ok(e)) => Err(e),
-            Err(Err(e)) => Err(format!("scenario '{name}': {e}")),
+            Ok(_) => Err(EvalError::Lost(format!(
+                "scenario '{name}': the worker answered out of turn"
+            ))),
+            Err(Failed::Answered(e)) => Err(e),
+            Err(Failed::Lost(e)) => Err(e.about(&format!("scenario '{name}'"))),
         }
     }
 
     /// The linearization of `variant` with the designed `parameters`.
-    fn linearize(&self, variant: &str, parameters: &[(String, f64)]) -> Result<Linearization, String> {
+    fn linearize(&self, variant: &str, parameters: &[(String, f64)]) -> Result<Linearization, EvalError> {
         let request = Request::Linearize {
             variant: variant.to_owned(),
             parameters: parameters.to_vec(),
         };
         match self.call(&request) {
             Ok(Reply::Linearization(l)) => Ok(*l),
-            Ok(_) => Err(format!(
+            Ok(_) => Err(EvalError::Lost(format!(
                 "linearizing variant '{variant}': the worker answered out of turn"
-            )),
-            Err(Ok(e)) => Err(e),
-            Err(Err(e)) => Err(format!("linearizing variant '{variant}': {e}")),
+            ))),
+            Err(Failed::Answered(e)) => Err(e),
+            Err(Failed::Lost(e)) => Err(e.about(&format!("linearizing variant '{variant}'"))),
         }
     }
 
@@ -303,8 +313,8 @@ impl Runner for Workers {
 }
 
 /// The worker's side: answers requests on `input` and `output` until the stream ends.
-pub fn serve(mut input: impl Read, mut output: impl Write) -> Result<(), String> {
-    let io = |e: io::Error| format!("worker: {e}");
+pub fn serve(mut input: impl Read, mut output: impl Write) -> Result<(), EvalError> {
+    let io = |e: io::Error| EvalError::Lost(format!("worker: {e}"));
     let Some(Request::Hello {
         problem,
         text,
@@ -312,16 +322,18 @@ pub fn serve(mut input: impl Read, mut output: impl Write) -> Result<(), String>
         unpacked,
     }) = read_frame(&mut input).map_err(io)?
     else {
-        return Err("worker: the first request must be Hello".into());
+        return Err(EvalError::Setup("worker: the first request must be Hello".into()));
     };
-    let opened = Problem::from_text(&problem, &text).and_then(|p| {
-        let p = match &derived {
-            Some(how) => derive(&p, how)?,
-            None => p,
-        };
-        let fmu = Fmu::open_unpacked(&p.fmu, &unpacked).map_err(|e| e.to_string())?;
-        Ok((p, fmu))
-    });
+    let opened = Problem::from_text(&problem, &text)
+        .and_then(|p| match &derived {
+            Some(how) => derive(&p, how),
+            None => Ok(p),
+        })
+        .map_err(|e| EvalError::Setup(e.to_string()))
+        .and_then(|p| {
+            let fmu = Fmu::open_unpacked(&p.fmu, &unpacked).map_err(|e| EvalError::Setup(e.to_string()))?;
+            Ok((p, fmu))
+        });
     let (problem, fmu) = match opened {
         Ok(x) => x,
         Err(e) => return write_frame(&mut output, &Reply::Error(e)).map_err(io),
@@ -334,11 +346,11 @@ pub fn serve(mut input: impl Read, mut output: impl Write) -> Result<(), String>
     while let Some(request) = read_frame::<Request>(&mut input).map_err(io)? {
         let job = match request {
             Request::Simulate { scenario, .. } if scenario >= problem.scenarios.len() => {
-                Err(format!("worker: no scenario {scenario}"))
+                Err(EvalError::Setup(format!("worker: no scenario {scenario}")))
             }
             Request::Simulate { scenario, kappa } => Ok(Job::Simulate { scenario, kappa }),
             Request::Linearize { variant, parameters } => Ok(Job::Linearize { variant, parameters }),
-            Request::Hello { .. } => Err("worker: Hello twice".into()),
+            Request::Hello { .. } => Err(EvalError::Setup("worker: Hello twice".into())),
         };
         let reply = match job.and_then(|job| runner.run_one(&job)) {
             Ok(Done::Trajectory(t)) => Reply::Trajectory(t),
@@ -352,7 +364,7 @@ pub fn serve(mut input: impl Read, mut output: impl Write) -> Result<(), String>
 
 /// [`serve`] on stdin and stdout, with the FMU's own writes to stdout sent to stderr and
 /// SIGINT ignored: the body of `fmusyn worker`.
-pub fn serve_stdio() -> Result<(), String> {
+pub fn serve_stdio() -> Result<(), EvalError> {
     exit_with_parent();
     // SAFETY: dup and dup2 on the standard descriptors, which are open; the duplicates are
     // owned by the files made from them and nothing else uses them. SIG_IGN is a valid
@@ -362,7 +374,10 @@ pub fn serve_stdio() -> Result<(), String> {
         let input = libc::dup(0);
         let output = libc::dup(1);
         if input < 0 || output < 0 || libc::dup2(2, 1) < 0 {
-            return Err(format!("worker: {}", io::Error::last_os_error()));
+            return Err(EvalError::Setup(format!(
+                "worker: {}",
+                io::Error::last_os_error()
+            )));
         }
         (
             std::fs::File::from_raw_fd(input),

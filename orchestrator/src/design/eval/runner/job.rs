@@ -1,5 +1,6 @@
 //! The jobs a runner runs, their results, and the [`Runner`] trait.
 
+use crate::design::eval::EvalError;
 use crate::linearize::Linearization;
 use crate::trajectory::Trajectory;
 use rayon::prelude::*;
@@ -29,13 +30,13 @@ pub enum Done {
 pub trait Runner: Send + Sync {
     /// The closed-loop response of scenario `scenario` on the FMU with design `kappa`;
     /// an error names what failed.
-    fn simulate(&self, scenario: usize, kappa: &[f64]) -> Result<Trajectory, String>;
+    fn simulate(&self, scenario: usize, kappa: &[f64]) -> Result<Trajectory, EvalError>;
 
     /// The linearization of `variant` with the designed `parameters`.
-    fn linearize(&self, variant: &str, parameters: &[(String, f64)]) -> Result<Linearization, String>;
+    fn linearize(&self, variant: &str, parameters: &[(String, f64)]) -> Result<Linearization, EvalError>;
 
     /// One job.
-    fn run_one(&self, job: &Job) -> Result<Done, String> {
+    fn run_one(&self, job: &Job) -> Result<Done, EvalError> {
         match job {
             Job::Simulate { scenario, kappa } => self.simulate(*scenario, kappa).map(Done::Trajectory),
             Job::Linearize { variant, parameters } => self
@@ -45,7 +46,7 @@ pub trait Runner: Send + Sync {
     }
 
     /// Every job of `jobs`, in parallel, with the results in job order.
-    fn run(&self, jobs: &[Job]) -> Vec<Result<Done, String>> {
+    fn run(&self, jobs: &[Job]) -> Vec<Result<Done, EvalError>> {
         match jobs {
             [one] => vec![self.run_one(one)],
             _ => jobs.par_iter().map(|job| self.run_one(job)).collect(),
@@ -61,10 +62,12 @@ pub trait Runner: Send + Sync {
 
 impl Done {
     /// The trajectory of a simulation job.
-    pub fn trajectory(self) -> Result<Trajectory, String> {
+    pub fn trajectory(self) -> Result<Trajectory, EvalError> {
         match self {
             Done::Trajectory(t) => Ok(t),
-            Done::Linearization(_) => Err("a linearization where a trajectory was expected".into()),
+            Done::Linearization(_) => Err(EvalError::Job(
+                "a linearization where a trajectory was expected".into(),
+            )),
         }
     }
 }
