@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Runs every test of the workspace. Installs what the tests need when it is missing:
 # FMPy and pythonfmu in .venv (conformance tests, a Python-exported FMU), libclang
-# (bindgen, for the rust-fmi importer) and Chromium (the HTML report, in a real browser).
+# (bindgen, for the rust-fmi importer and the MPI bindings), Open MPI (the --mpi tests)
+# and Chromium (the HTML report, in a real browser).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -11,6 +12,15 @@ if ! ldconfig -p | grep -q 'libclang\(-[0-9.]*\)\?\.so '; then
         DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libclang-dev >/dev/null
     else
         echo "scripts/test.sh: libclang is missing; install libclang-dev (needed by the rust-fmi test importer)" >&2
+        exit 1
+    fi
+fi
+if ! command -v mpirun >/dev/null || ! ldconfig -p | grep -q 'libmpi\.so '; then
+    if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
+        apt-get update -qq
+        DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libopenmpi-dev openmpi-bin >/dev/null
+    else
+        echo "scripts/test.sh: Open MPI is missing; install libopenmpi-dev and openmpi-bin (the --mpi tests run under mpirun)" >&2
         exit 1
     fi
 fi

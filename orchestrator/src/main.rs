@@ -343,25 +343,31 @@ fn dispatch(command: Command) -> Result<()> {
             resume,
             bounds,
             force,
-        } => cli::design::design(cli::design::DesignArgs {
-            problem: &problem,
-            out: &out,
-            run: &run,
-            json,
-            resume,
-            bounds: &bounds,
-            force,
+        } => run.with_backend(|backend| {
+            cli::design::design(cli::design::DesignArgs {
+                problem: &problem,
+                out: &out,
+                run: &run,
+                json,
+                resume,
+                bounds: &bounds,
+                force,
+                backend,
+            })
         }),
         Command::Sweep {
             problem,
             out,
             run,
             resume,
-        } => cli::sweep::sweep(cli::sweep::SweepArgs {
-            problem: &problem,
-            out: &out,
-            run: &run,
-            resume,
+        } => run.with_backend(|backend| {
+            cli::sweep::sweep(cli::sweep::SweepArgs {
+                problem: &problem,
+                out: &out,
+                run: &run,
+                resume,
+                backend,
+            })
         }),
         Command::Check {
             problem,

@@ -10,7 +10,7 @@
 //! within 0.1% of `E_M`).
 
 use fmusyn_tests::bundled_problem_text;
-use orchestrator::design::{Evaluator, Problem, design_worst_case, optimize_from};
+use orchestrator::design::{Backend, Evaluator, Problem, design_worst_case, optimize_from};
 use orchestrator::fmu::Fmu;
 use spacecraft::{Data, Section, Structure, solutions, solve};
 use std::f64::consts::FRAC_PI_2;
@@ -98,7 +98,7 @@ fn main() {
         let copy = Fmu::open(&p.fmu).unwrap();
         let stop = AtomicBool::new(false);
         let t = Instant::now();
-        let o = design_worst_case(&p, &copy, None, &stop, vec![], |_| {}).unwrap();
+        let o = design_worst_case(&p, &copy, &Backend::InProcess, &stop, vec![], |_| {}).unwrap();
         let last = o.rounds.last().unwrap();
         let evidence = last
             .search

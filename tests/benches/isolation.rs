@@ -6,7 +6,7 @@
 //! truss design `gt.toml` (parameter linearizations in the workers).
 
 use fmusyn_tests::{LAG_PI_PROBLEM, fmu, fmusyn_binary, lag_fmu, launcher_problem, truss_problem};
-use orchestrator::design::{Evaluator, Isolation, Problem, optimize_from};
+use orchestrator::design::{Backend, Evaluator, Isolation, Problem, optimize_from};
 use orchestrator::fmu::Fmu;
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
@@ -21,7 +21,7 @@ fn isolation() -> Isolation {
 }
 
 fn evaluator<'a>(p: &'a Problem, fmu: &'a Fmu, isolated: bool) -> Evaluator<'a> {
-    Evaluator::build(p, fmu, false, isolated.then(isolation)).unwrap()
+    Evaluator::build(p, fmu, false, &Backend::of(isolated.then(isolation))).unwrap()
 }
 
 /// Median wall time of one simulation of scenario 0, in microseconds.

@@ -9,6 +9,8 @@
  *   OMIT_SYMBOL   fmi2GetRealStatus is not exported
  *   CRASH_ABOVE=v fmi2DoStep writes through a null pointer (SIGSEGV) when u > v
  *   HANG_ABOVE=v  fmi2DoStep never returns when u > v
+ *   STEP_COST     a fifth variable, the parameter step_cost (value reference 4): the wall
+ *                 time in seconds each fmi2DoStep takes, slept (slow.c, an expensive plant)
  *   EXIT_ABOVE=v  fmi2DoStep calls exit(0) when u > v
  *   PRINT_STDOUT  fmi2DoStep prints a line to stdout
  *   CRASH_IN_FREE fmi2FreeInstance writes through a null pointer
@@ -25,7 +27,12 @@
 #include <unistd.h>
 
 #include "fmi2_types.h"
+#ifdef STEP_COST
+#include <time.h>
+#define NVARS 5
+#else
 #define NVARS 4
+#endif
 
 typedef struct {
     fmi2CallbackFunctions cb;
@@ -39,6 +46,9 @@ static void start_values(Lag *m) {
     m->v[1] = 0.0;
     m->v[2] = 1.0;
     m->v[3] = 0.5;
+#ifdef STEP_COST
+    m->v[4] = 0.0;
+#endif
     m->time = 0.0;
 }
 
@@ -173,6 +183,12 @@ EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolea
     /* Every step logs a message of 50 million characters, and the step from t = 0.5 fails. */
     m->cb.logger(m->cb.componentEnvironment, m->name, t >= 0.5 ? fmi2Error : fmi2OK, "logAll", "%*s|", 50000000, "x");
     if (t >= 0.5) return fmi2Error;
+#endif
+#ifdef STEP_COST
+    if (m->v[4] > 0.0) {
+        struct timespec cost = {(time_t)m->v[4], (long)((m->v[4] - (time_t)m->v[4]) * 1e9)};
+        while (nanosleep(&cost, &cost) != 0) {}
+    }
 #endif
     double a = 1.0 - exp(-h / m->v[3]);
     m->v[1] += (m->v[2] * m->v[0] - m->v[1]) * a;

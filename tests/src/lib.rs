@@ -23,32 +23,37 @@ fn target() -> PathBuf {
         .join("e2e")
 }
 
+/// The arguments of `cargo` that build the release `fmusyn` binary.
+const BUILD_FMUSYN: [&str; 7] = [
+    "build",
+    "--release",
+    "--quiet",
+    "-p",
+    "orchestrator",
+    "--bin",
+    "fmusyn",
+];
+
+/// Runs `cargo args` in the workspace with its artifacts in `target_dir`; panics if it
+/// fails.
+fn cargo(target_dir: &Path, args: &[&str]) {
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let status = Command::new(&cargo)
+        .current_dir(workspace())
+        .env("CARGO_TARGET_DIR", target_dir)
+        .args(args)
+        .stdout(std::process::Stdio::null())
+        .status()
+        .expect("cargo runs");
+    assert!(status.success(), "cargo {} failed", args.join(" "));
+}
+
 /// Builds (if stale) the release `fmusyn` binary and every plant FMU, once per process.
 pub fn ensure_built() {
     static BUILT: OnceLock<()> = OnceLock::new();
     BUILT.get_or_init(|| {
-        let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-        for args in [
-            &[
-                "build",
-                "--release",
-                "--quiet",
-                "-p",
-                "orchestrator",
-                "--bin",
-                "fmusyn",
-            ][..],
-            &["run", "--release", "--quiet", "-p", "fmu-pack"][..],
-        ] {
-            let status = Command::new(&cargo)
-                .current_dir(workspace())
-                .env("CARGO_TARGET_DIR", target())
-                .args(args)
-                .stdout(std::process::Stdio::null())
-                .status()
-                .expect("cargo runs");
-            assert!(status.success(), "cargo {} failed", args.join(" "));
-        }
+        cargo(&target(), &BUILD_FMUSYN);
+        cargo(&target(), &["run", "--release", "--quiet", "-p", "fmu-pack"]);
     });
 }
 
@@ -79,6 +84,31 @@ pub fn zip_with(path: &Path, entries: &[(&str, &[u8])]) {
 pub fn fmusyn_binary() -> PathBuf {
     ensure_built();
     target().join("release").join("fmusyn")
+}
+
+/// Path of `fmusyn` built with the `mpi` feature (in a target directory of its own, so
+/// that the default build never needs MPI), built once per process.
+pub fn fmusyn_mpi_binary() -> PathBuf {
+    static BUILT: OnceLock<()> = OnceLock::new();
+    let dir = target().with_file_name("e2e-mpi");
+    BUILT.get_or_init(|| cargo(&dir, &[&BUILD_FMUSYN[..], &["--features", "mpi"]].concat()));
+    dir.join("release").join("fmusyn")
+}
+
+/// Runs the MPI build of `fmusyn` on `ranks` ranks under `mpirun` (oversubscribed, so
+/// any count runs on any machine), in `dir`.
+pub fn mpirun(ranks: usize, dir: &Path, args: &[&str]) -> Output {
+    let binary = fmusyn_mpi_binary();
+    Command::new("mpirun")
+        .current_dir(dir)
+        .args(["--oversubscribe", "-n", &ranks.to_string()])
+        .arg(binary)
+        .args(args)
+        // Open MPI refuses to start as root (as in a container) without these.
+        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        .output()
+        .expect("mpirun runs (install openmpi-bin)")
 }
 
 /// Runs the `fmusyn` binary in `dir`.
@@ -247,6 +277,21 @@ pub fn truss_problem(dir: &Path, name: &str) -> PathBuf {
     path
 }
 
+/// The launcher problem with one nonlinear stage and the pitch nozzle's energy as a
+/// smooth objective under the tracking envelopes (tens of iterations), as
+/// `dir/energy.toml`.
+pub fn launcher_energy_problem(dir: &Path) -> PathBuf {
+    let text = std::fs::read_to_string(launcher_problem(dir))
+        .expect("the launcher problem")
+        .replace("stages = [\"linear\", \"nonlinear\"]", "stages = [\"nonlinear\"]");
+    let energy = format!(
+        "{text}\n[objective]\nscenario = \"pitch\"\nsignal = \"beta_z\"\nkind = \"integral_square\"\n"
+    );
+    let path = dir.join("energy.toml");
+    std::fs::write(&path, energy).expect("write the problem");
+    path
+}
+
 /// The bundled launcher design problem, pointed at the FMU the tests built, written into
 /// `dir`.
 pub fn launcher_problem(dir: &Path) -> PathBuf {
@@ -291,4 +336,26 @@ to = ["q", "theta"]
 intensity = [0.5]
 output_weights = [1.0, 4.0]
 bound = 1e-3
+"#;
+
+/// `gt.toml` with its `[sweep]` replaced by `sweep`.
+pub fn gt_sweep(dir: &Path, sweep: &str) -> PathBuf {
+    let path = truss_problem(dir, "gt.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let base = &text[..text.find("[sweep]").expect("gt.toml has a [sweep]")];
+    std::fs::write(&path, format!("{base}{sweep}")).unwrap();
+    path
+}
+
+/// A sweep of two cells and two starts per cell over `gt.toml`'s bounds.
+pub const SMALL_SWEEP: &str = r#"
+[sweep]
+x = { constraint = "line of sight", values = [2e-5, 4e-5] }
+series = { constraint = "control effort", values = [50.0] }
+starts = 2
+spread = 0.25
+
+[sweep.reference]
+label = "seed"
+values = [[3553.6, 2393.5]]
 "#;

@@ -3,7 +3,8 @@
 //! reference, determinism across thread counts, and resuming a checkpointed run.
 
 use fmusyn_tests::{
-    LAG_PI_PROBLEM as PI, fmusyn, fmusyn_ok as ok, json, lag_fmu, launcher_problem, workspace,
+    LAG_PI_PROBLEM as PI, fmusyn, fmusyn_ok as ok, json, lag_fmu, launcher_energy_problem, launcher_problem,
+    workspace,
 };
 use orchestrator::design::{Evaluator, Problem, SignalRef};
 use orchestrator::fmu::Fmu;
@@ -247,14 +248,7 @@ fn sigterm_ends_the_run_like_ctrl_c_and_leaves_no_unpack_folder() {
 fn a_signal_ends_the_run_with_the_best_design_written(signal: &str) {
     let dir = tempfile::tempdir().unwrap();
     let temp = tempfile::tempdir().unwrap();
-    // Minimum pitch-nozzle energy under the tracking envelopes: tens of iterations.
-    let text = std::fs::read_to_string(launcher_problem(dir.path()))
-        .unwrap()
-        .replace("stages = [\"linear\", \"nonlinear\"]", "stages = [\"nonlinear\"]");
-    let energy = format!(
-        "{text}\n[objective]\nscenario = \"pitch\"\nsignal = \"beta_z\"\nkind = \"integral_square\"\n"
-    );
-    std::fs::write(dir.path().join("energy.toml"), energy).unwrap();
+    launcher_energy_problem(dir.path());
     let child = std::process::Command::new(fmusyn_tests::fmusyn_binary())
         .current_dir(dir.path())
         .args(["design", "energy.toml", "--out", "out", "--quiet"])

@@ -2,7 +2,7 @@
 //! unit white-noise disturbances at node 1, through the FMU's linearization and the
 //! design loop's variance computation.
 
-use fmusyn_tests::{fmu, truss_problem};
+use fmusyn_tests::{SMALL_SWEEP, fmu, gt_sweep, truss_problem};
 use orchestrator::design::{Evaluator, Problem};
 use orchestrator::fmu::Fmu;
 
@@ -171,27 +171,6 @@ fn a_short_structural_design_run_lowers_the_weight_and_meets_every_constraint() 
         }
     }
 }
-
-/// `gt.toml` with its `[sweep]` replaced by `sweep`.
-fn gt_sweep(dir: &std::path::Path, sweep: &str) -> std::path::PathBuf {
-    let path = truss_problem(dir, "gt.toml");
-    let text = std::fs::read_to_string(&path).unwrap();
-    let base = &text[..text.find("[sweep]").expect("gt.toml has a [sweep]")];
-    std::fs::write(&path, format!("{base}{sweep}")).unwrap();
-    path
-}
-
-const SMALL_SWEEP: &str = r#"
-[sweep]
-x = { constraint = "line of sight", values = [2e-5, 4e-5] }
-series = { constraint = "control effort", values = [50.0] }
-starts = 2
-spread = 0.25
-
-[sweep.reference]
-label = "seed"
-values = [[3553.6, 2393.5]]
-"#;
 
 fn read_json(path: &std::path::Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()

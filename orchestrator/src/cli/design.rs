@@ -3,6 +3,7 @@
 use super::{IsolationArgs, RunArgs, stop_flag, thread_pool};
 use anyhow::{Result, anyhow, bail};
 use indicatif::{ProgressBar, ProgressStyle};
+use orchestrator::design::Backend;
 use orchestrator::design::drivers::stages::{
     StageProgress, StageSummary, StagedCheckpoint, StagedOutcome, run_stages,
 };
@@ -28,6 +29,8 @@ pub struct DesignArgs<'a> {
     pub bounds: &'a [(String, f64)],
     /// Resume even if the problem file or the FMU changed since the checkpoint.
     pub force: bool,
+    /// Where the FMU work runs.
+    pub backend: Backend,
 }
 
 /// The SHA-256 of a file's bytes, in hex.
@@ -253,9 +256,8 @@ pub fn design(a: DesignArgs) -> Result<()> {
     };
     let stop = stop_flag();
     let started = Instant::now();
-    let isolation = a.run.isolation.isolation()?;
     let staged = thread_pool(a.run.threads)?
-        .install(|| run_stages(&problem, &fmu, isolation, saved, &checkpoint, &stop, &mut shown))
+        .install(|| run_stages(&problem, &fmu, &a.backend, saved, &checkpoint, &stop, &mut shown))
         .map_err(at)?;
     let Some(StagedOutcome {
         stage,
@@ -343,7 +345,6 @@ fn worst_case(a: &DesignArgs, problem: &Problem, fmu: &Fmu, fmu_sha256: &str) ->
     let wc = problem.worst_case.as_ref().expect("checked by the caller");
     let stop = stop_flag();
     let started = Instant::now();
-    let isolation = a.run.isolation.isolation()?;
     let quiet = a.run.quiet || a.json;
     let start = saved
         .rounds
@@ -352,7 +353,7 @@ fn worst_case(a: &DesignArgs, problem: &Problem, fmu: &Fmu, fmu_sha256: &str) ->
     let partial = arm_rescue(a.out, problem, &start);
     let done = thread_pool(a.run.threads)?
         .install(|| {
-            design_worst_case(problem, fmu, isolation, &stop, saved.rounds.clone(), |r| {
+            design_worst_case(problem, fmu, &a.backend, &stop, saved.rounds.clone(), |r| {
                 let mut v = rescued(problem, &r.design, None, 0);
                 v["worst_case_rounds_finished"] = json!(r.round + 1);
                 *partial.lock().unwrap_or_else(|e| e.into_inner()) = v;
@@ -444,7 +445,7 @@ pub fn check(
     let problem = load(problem, bounds)?;
     let kappa = report::read_design(&problem, design).map_err(|e| anyhow!(e))?;
     let fmu = Fmu::open(&problem.fmu)?;
-    let ev = Evaluator::build(&problem, &fmu, false, isolation.isolation()?)
+    let ev = Evaluator::build(&problem, &fmu, false, &Backend::of(isolation.isolation()?))
         .map_err(|e| anyhow!("{}: {e}", problem.path.display()))?;
     let point = ev
         .evaluate(&kappa)

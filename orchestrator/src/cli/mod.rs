@@ -1,6 +1,8 @@
 //! Command implementations of the `fmusyn` binary that are more than a few lines.
 
 pub mod design;
+#[cfg(feature = "mpi")]
+pub mod mpi;
 pub mod out_lock;
 pub mod output;
 pub mod rows;
@@ -8,7 +10,7 @@ pub mod signals;
 pub mod sweep;
 
 use anyhow::{Result, anyhow, bail};
-use orchestrator::design::Isolation;
+use orchestrator::design::{Backend, Isolation};
 use std::time::Duration;
 
 /// Options of every command that runs designs.
@@ -25,6 +27,28 @@ pub struct RunArgs {
     pub max_iterations: Option<usize>,
     #[command(flatten)]
     pub isolation: IsolationArgs,
+    /// Run as an MPI job under mpirun or srun: rank 0 designs and writes every file, the
+    /// other ranks run the FMU (needs a build with `--features mpi`).
+    #[arg(long)]
+    pub mpi: bool,
+}
+
+impl RunArgs {
+    /// Runs `command` with the runner these options ask for: the ranks of the MPI job
+    /// with `--mpi` (where only rank 0 runs `command`), worker processes with
+    /// `--isolated`, this process otherwise.
+    pub fn with_backend(&self, command: impl FnOnce(Backend) -> Result<()> + Send) -> Result<()> {
+        let isolation = self.isolation.isolation()?;
+        if self.mpi {
+            #[cfg(feature = "mpi")]
+            return mpi::run(isolation, command);
+            #[cfg(not(feature = "mpi"))]
+            bail!(
+                "--mpi: this fmusyn was built without MPI; build it with `cargo build --release --features mpi`"
+            );
+        }
+        command(Backend::of(isolation))
+    }
 }
 
 /// Where the FMU runs.

@@ -9,7 +9,7 @@ use super::{RunArgs, stop_flag, thread_pool};
 use anyhow::{Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use orchestrator::design::drivers::sweep::{bounds, bounds_json, cell_dir};
-use orchestrator::design::{CellResult, Problem, Sweep, SweepRun, report};
+use orchestrator::design::{Backend, CellResult, Problem, Sweep, SweepRun, report};
 use orchestrator::fmu::Fmu;
 use orchestrator::plot::{SweepSeries, write_sweep_svg};
 use serde_json::json;
@@ -23,6 +23,8 @@ pub struct SweepArgs<'a> {
     pub out: &'a Path,
     pub run: &'a RunArgs,
     pub resume: bool,
+    /// Where the FMU work runs.
+    pub backend: Backend,
 }
 
 /// Runs the sweep of the problem file and writes its report.
@@ -68,7 +70,7 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
         fmu: &fmu,
         out: a.out,
         resume: a.resume,
-        isolation: a.run.isolation.isolation()?,
+        backend: a.backend.clone(),
         stop: &stop,
     };
     let results = thread_pool(a.run.threads)?.install(|| {

@@ -38,7 +38,7 @@ pub use drivers::worst_case::{Evidence, Round, RoundsCheckpoint, WorstCaseOutcom
 pub use eval::envelope::{Violation, signal_values};
 pub use eval::lti_evaluate::{LtiCurve, LtiValue};
 pub use eval::point::{Point, Sensitivities};
-pub use eval::runner::{Isolation, serve, serve_stdio};
+pub use eval::runner::{Backend, Isolation, serve, serve_stdio};
 pub use eval::{EvalError, Evaluator};
 pub use problem::l1_constraint::{L1Constraint, L1ConstraintSpec};
 pub use problem::linear_constraint::{LinearConstraint, LinearConstraintSpec};

@@ -6,7 +6,7 @@
 use super::error::DriverError;
 use super::optimize::feasible_set;
 use crate::design::eval::point::Point;
-use crate::design::eval::runner::Isolation;
+use crate::design::eval::runner::Backend;
 use crate::design::eval::{EvalError, Evaluator};
 use crate::design::problem::Problem;
 use crate::design::report::CurvePair;
@@ -142,7 +142,7 @@ pub fn curve_pairs(ev: &Evaluator, initial: &[f64], best: &[f64]) -> Result<Vec<
 pub fn run_stages<'a>(
     problem: &'a Problem,
     fmu: &'a Fmu,
-    isolation: Option<Isolation>,
+    backend: &Backend,
     mut saved: StagedCheckpoint,
     checkpoint: &Path,
     stop: &AtomicBool,
@@ -157,7 +157,7 @@ pub fn run_stages<'a>(
     let mut last = None;
     for (k, &stage) in problem.options.stages.iter().enumerate().skip(saved.stage) {
         let t0 = Instant::now();
-        let ev = Evaluator::build(problem, fmu, stage == Stage::Linear, isolation.clone())?;
+        let ev = Evaluator::build(problem, fmu, stage == Stage::Linear, backend)?;
         progress.stage_started(stage);
         let from = saved.state.clone();
         let mut reported = from.failures.len();

@@ -8,7 +8,7 @@
 use super::error::DriverError;
 use super::optimize::feasible_set;
 use crate::design::eval::Evaluator;
-use crate::design::eval::runner::Isolation;
+use crate::design::eval::runner::Backend;
 use crate::design::problem::Problem;
 use crate::design::problem::sweep::{Cell, Sweep};
 use crate::design::report;
@@ -56,7 +56,7 @@ pub struct SweepRun<'a> {
     pub out: &'a Path,
     /// Take finished designs of an earlier sweep from their files.
     pub resume: bool,
-    pub isolation: Option<Isolation>,
+    pub backend: Backend,
     /// Ends every design after its current iteration.
     pub stop: &'a AtomicBool,
 }
@@ -176,7 +176,7 @@ impl SweepRun<'_> {
             .start(&problem.space, &problem.space.get(&problem.controller), k);
         // One stage per design: the last of options.stages.
         let stage = problem.options.stages.last().copied().unwrap_or(Stage::Nonlinear);
-        let ev = Evaluator::build(&problem, self.fmu, stage == Stage::Linear, self.isolation.clone())?;
+        let ev = Evaluator::build(&problem, self.fmu, stage == Stage::Linear, &self.backend)?;
         let from = Checkpoint::start(kappa.clone(), problem.options.delta);
         let optimizer = Optimizer {
             options: &problem.options,
@@ -219,8 +219,7 @@ impl SweepRun<'_> {
         .map_err(|e| DriverError::Output(format!("{}: {e}", dir.display())))?;
         let problem = self.problem(cell);
         let file = self.base.path.display().to_string();
-        let ev = Evaluator::build(&problem, self.fmu, false, self.isolation.clone())
-            .map_err(|e| e.about(&file))?;
+        let ev = Evaluator::build(&problem, self.fmu, false, &self.backend).map_err(|e| e.about(&file))?;
         let point = ev.evaluate(&run.kappa).map_err(|e| e.about(&file))?;
         Ok(point.max_violation())
     }

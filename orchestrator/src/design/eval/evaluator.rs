@@ -7,7 +7,7 @@ use super::error::EvalError;
 use super::lti_evaluate::{LtiCheck, LtiCurve, LtiValue, ParameterStep};
 use super::models::Models;
 use super::point::{Point, Sensitivities, objective_value};
-use super::runner::{InProcess, Isolation, Job, Runner, Workers, check_names};
+use super::runner::{Backend, Job, Runner};
 use crate::design::problem::{Objective, Problem};
 use crate::design::solver::function::{DesignFunction, Piece};
 use crate::drive::Drive;
@@ -39,7 +39,7 @@ impl<'a> Evaluator<'a> {
     /// Checks every name of the problem against the FMU; scenarios run on the FMU
     /// in-process (or on the linearization where the problem says so).
     pub fn new(problem: &'a Problem, fmu: &'a Fmu) -> Result<Self, EvalError> {
-        Self::build(problem, fmu, false, None)
+        Self::build(problem, fmu, false, &Backend::InProcess)
     }
 
     /// The problem evaluated.
@@ -49,24 +49,18 @@ impl<'a> Evaluator<'a> {
 
     /// Every scenario on the FMU's linearization (the linear design stage).
     pub fn linear(problem: &'a Problem, fmu: &'a Fmu) -> Result<Self, EvalError> {
-        Self::build(problem, fmu, true, None)
+        Self::build(problem, fmu, true, &Backend::InProcess)
     }
 
     /// [`Evaluator::new`] (or [`Evaluator::linear`] if `linear`), with every FMU call
-    /// made in worker processes if `isolation` is given.
+    /// made on `backend`.
     pub fn build(
         problem: &'a Problem,
         fmu: &'a Fmu,
         linear: bool,
-        isolation: Option<Isolation>,
+        backend: &Backend,
     ) -> Result<Self, EvalError> {
-        let runner: Arc<dyn Runner + 'a> = match isolation {
-            Some(isolation) => {
-                check_names(problem, fmu)?;
-                Arc::new(Workers::new(isolation, problem, fmu))
-            }
-            None => Arc::new(InProcess::new(problem, fmu)?),
-        };
+        let runner = backend.runner(problem, fmu)?;
         Self::with_runner(problem, fmu, linear, runner)
     }
 

@@ -20,7 +20,7 @@ use crate::design::drivers::error::DriverError;
 use crate::design::drivers::optimize::optimize_from;
 use crate::design::eval::Evaluator;
 use crate::design::eval::point::Point;
-use crate::design::eval::runner::Isolation;
+use crate::design::eval::runner::Backend;
 use crate::design::problem::Problem;
 use crate::design::problem::derived::derive;
 use crate::design::problem::worst_case::{Derived, WorstCase};
@@ -105,10 +105,10 @@ fn run(
     p: &Problem,
     fmu: &Fmu,
     start: Vec<f64>,
-    isolation: Option<Isolation>,
+    backend: &Backend,
     stop: &AtomicBool,
 ) -> Result<Outcome<Point>, DriverError> {
-    let ev = Evaluator::build(p, fmu, false, isolation)?;
+    let ev = Evaluator::build(p, fmu, false, backend)?;
     Ok(optimize_from(&ev, &start, stop)?)
 }
 
@@ -119,7 +119,7 @@ fn run(
 pub fn design_worst_case(
     base: &Problem,
     fmu: &Fmu,
-    isolation: Option<Isolation>,
+    backend: &Backend,
     stop: &AtomicBool,
     done: Vec<Round>,
     mut progress: impl FnMut(&Round),
@@ -131,7 +131,7 @@ pub fn design_worst_case(
         base,
         wc: &wc,
         fmu,
-        isolation: isolation.clone(),
+        backend: backend.clone(),
         stop,
     };
     let stopped = || stop.load(std::sync::atomic::Ordering::Relaxed);
@@ -189,7 +189,7 @@ pub fn design_worst_case(
                 faults: faults.clone(),
             },
         )?;
-        let o = run(&p, fmu, kappa.clone(), isolation.clone(), stop)?;
+        let o = run(&p, fmu, kappa.clone(), backend, stop)?;
         kappa = o.best.kappa.clone();
         let e_min = o.best.f * p.objective_scale;
         last = Some((p, o, faults.len()));

@@ -13,7 +13,7 @@
 
 use crate::design::drivers::error::DriverError;
 use crate::design::drivers::optimize::optimize_from;
-use crate::design::eval::runner::Isolation;
+use crate::design::eval::runner::Backend;
 use crate::design::eval::{EvalError, Evaluator};
 use crate::design::problem::Problem;
 use crate::design::problem::derived::{derive, fault_order};
@@ -51,7 +51,7 @@ pub struct Search<'a> {
     pub base: &'a Problem,
     pub wc: &'a WorstCase,
     pub fmu: &'a Fmu,
-    pub isolation: Option<Isolation>,
+    pub backend: Backend,
     pub stop: &'a AtomicBool,
 }
 
@@ -133,7 +133,7 @@ impl Search<'_> {
                 design: kappa.to_vec(),
             },
         )?;
-        let ev = Evaluator::build(&p, self.fmu, false, self.isolation.clone())?;
+        let ev = Evaluator::build(&p, self.fmu, false, &self.backend)?;
         let order = fault_order(&p, wc);
         let to_search = |f: &[f64]| -> Vec<f64> { order.iter().map(|&k| f[k]).collect() };
         let to_faults = |x: &[f64]| -> Vec<f64> {

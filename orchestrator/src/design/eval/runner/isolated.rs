@@ -34,7 +34,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Duration;
 
 /// How isolated workers are started and how long they may take.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Isolation {
     /// The worker program (`fmusyn`) and its arguments (`worker`).
     pub program: PathBuf,

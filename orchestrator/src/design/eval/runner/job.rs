@@ -6,7 +6,7 @@ use crate::trajectory::Trajectory;
 use rayon::prelude::*;
 
 /// One unit of FMU work.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Job {
     /// The closed-loop response of a scenario on the FMU, with design `kappa`.
     Simulate { scenario: usize, kappa: Vec<f64> },
@@ -18,7 +18,7 @@ pub enum Job {
 }
 
 /// The result of a [`Job`].
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub enum Done {
     Trajectory(Trajectory),
     Linearization(Box<Linearization>),
