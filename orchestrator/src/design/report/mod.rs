@@ -340,21 +340,11 @@ pub fn write_all(
     result: &Value,
     curves: &[CurvePair],
 ) -> Result<(), ReportError> {
-    write_files(dir, problem, outcome, history, result, curves).map_err(ReportError::Write)
-}
-
-fn write_files(
-    dir: &Path,
-    problem: &Problem,
-    outcome: &Outcome<Point>,
-    history: &[(Stage, Record)],
-    result: &Value,
-    curves: &[CurvePair],
-) -> Result<(), String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let text = serde_json::to_string_pretty(result).map_err(|e| e.to_string())?;
-    write_atomic(&dir.join("result.json"), text.as_bytes())?;
-    write_history(&dir.join("history.csv"), history).map_err(|e| e.to_string())?;
+    let w = ReportError::Write;
+    std::fs::create_dir_all(dir).map_err(|e| w(format!("{}: {e}", dir.display())))?;
+    let text = serde_json::to_string_pretty(result).expect("a JSON value serializes");
+    write_atomic(&dir.join("result.json"), text.as_bytes()).map_err(w)?;
+    write_history(&dir.join("history.csv"), history)?;
     let files = ReportFiles::of(problem);
     for s in plotted_scenarios(&outcome.best) {
         let scenario = &problem.scenarios[s];
@@ -362,13 +352,14 @@ fn write_files(
             .envelopes
             .iter()
             .map(|e| envelope_panel(e, &outcome.initial.responses[s], &outcome.best.responses[s]))
-            .collect::<Result<Vec<_>, _>>()?;
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(w)?;
         if !panels.is_empty() {
-            write_svg(&dir.join(&files.scenarios[s]), &panels, "time (s)")?;
+            write_svg(&dir.join(&files.scenarios[s]), &panels, "time (s)").map_err(w)?;
         }
     }
     if problem.scenarios.len() > MAX_SCENARIO_PLOTS {
-        write_scenario_summary(&dir.join("scenarios.svg"), outcome)?;
+        write_scenario_summary(&dir.join("scenarios.svg"), outcome).map_err(w)?;
     }
     // One line per stage, iterations counted across stages.
     let log = |v: f64| v.max(1e-16).log10();
@@ -395,8 +386,8 @@ fn write_files(
         y_label: "log10 of the largest violation".into(),
         lines,
     };
-    write_svg(&dir.join("convergence.svg"), &[conv], "iteration (all stages)")?;
-    write_curves(dir, curves, &files.curves)?;
+    write_svg(&dir.join("convergence.svg"), &[conv], "iteration (all stages)").map_err(w)?;
+    write_curves(dir, curves, &files.curves).map_err(w)?;
     let plots: Vec<String> = (files.scenarios.iter().cloned())
         .chain(["scenarios.svg".to_owned()])
         .chain(files.curves.iter().flatten().cloned())
@@ -406,7 +397,7 @@ fn write_files(
         || problem.path.display().to_string(),
         |n| n.to_string_lossy().into_owned(),
     );
-    html::write_design_report(dir, &title, result, &plots)
+    html::write_design_report(dir, &title, result, &plots).map_err(w)
 }
 
 /// The plot files a report of `problem` names after the problem's own names, unique in
