@@ -21,7 +21,9 @@ fn isolation() -> Isolation {
 }
 
 fn evaluator<'a>(p: &'a Problem, fmu: &'a Fmu, isolated: bool) -> Evaluator<'a> {
-    Evaluator::build(p, fmu, false, &Backend::of(isolated.then(isolation))).unwrap()
+    Backend::of(isolated.then(isolation))
+        .evaluator(p, fmu, false)
+        .unwrap()
 }
 
 /// Median wall time of one simulation of scenario 0, in microseconds.

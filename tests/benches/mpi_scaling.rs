@@ -96,17 +96,16 @@ fn run(dir: &Path, ranks: Option<usize>, out: &str, iterations: usize, extra: &[
     (wall, design, r["simulations"].as_u64().expect("a count"))
 }
 
-fn main() {
-    let (dir, fmu) = c_fmu("slow", "Slow.fmu", &[]);
-    let dir = dir.path().to_path_buf();
-    assert!(fmu.exists());
-    fmusyn_mpi_binary();
-    fmusyn_binary();
-
-    // Strong scaling: 50 steps of 2 ms, 0.1 s per simulation.
-    std::fs::write(dir.join("p.toml"), problem(0.002, 50)).unwrap();
-    let (whole, alone, sims) = run(&dir, None, "alone", 2, &[]);
-    println!("expensive steps: 50 steps x 2 ms per simulation, {sims} simulations, 2 iterations");
+/// The table of strong scaling on 2, 4 and 8 ranks of a design of 2 iterations on the
+/// plant of `steps` steps of `cost` seconds each; every run gives the same design.
+fn strong_scaling(dir: &Path, cost: f64, steps: usize) {
+    std::fs::write(dir.join("p.toml"), problem(cost, steps)).unwrap();
+    let (whole, alone, sims) = run(dir, None, "alone", 2, &[]);
+    println!(
+        "\nexpensive steps: {steps} steps x {} ms per simulation ({} s), {sims} simulations, 2 iterations",
+        1e3 * cost,
+        cost * steps as f64
+    );
     println!(
         "| ranks | simulating ranks | design (s) | speedup over 2 ranks | efficiency | whole command (s) | its efficiency |"
     );
@@ -115,7 +114,7 @@ fn main() {
     let mut base = None;
     let mut designs = Vec::new();
     for n in [2, 4, 8] {
-        let (w, t, s) = run(&dir, Some(n), &format!("n{n}"), 2, &[]);
+        let (w, t, s) = run(dir, Some(n), &format!("n{n}"), 2, &[]);
         assert_eq!(s, sims, "the same simulations on {n} ranks");
         let (w2, t2) = *base.get_or_insert((w, t));
         let workers = (n - 1) as f64;
@@ -133,6 +132,19 @@ fn main() {
         designs.iter().all(|d| *d == first),
         "every run gives the same design"
     );
+}
+
+fn main() {
+    let (dir, fmu) = c_fmu("slow", "Slow.fmu", &[]);
+    let dir = dir.path().to_path_buf();
+    assert!(fmu.exists());
+    fmusyn_mpi_binary();
+    fmusyn_binary();
+
+    // Strong scaling on a plant of 0.1 s per simulation and on one of 1 s, as a plant
+    // exported from a big model may take.
+    strong_scaling(&dir, 0.002, 50);
+    strong_scaling(&dir, 0.01, 100);
 
     // Overhead per job: cheap steps (10 steps, no sleep); the growth of the design's
     // time from a short run to a longer one, per extra simulation, on 2 ranks against

@@ -359,3 +359,33 @@ spread = 0.25
 label = "seed"
 values = [[3553.6, 2393.5]]
 "#;
+
+/// A worst-case problem on `tests/c/fault_trap.c` (`FaultTrap.fmu` in the same folder):
+/// a convex degradation over a box, a linear row and an L1 budget.
+pub const FAULT_TRAP: &str = r#"
+[plant]
+fmu = "FaultTrap.fmu"
+start_values = { xi = 2.0 }
+design = { xi = [0.0, 3.0] }
+
+[objective]
+output = { degradation = 1.0 }
+
+[[scenario]]
+name = "plant"
+stop_time = 0.01
+step = 0.01
+
+[worst_case]
+parameters = { d1 = [-1.0, 1.0], d2 = [-1.0, 1.0], d3 = [-1.0, 1.0] }
+
+[[linear_constraint]]
+name = "row"
+terms = { d1 = 1.0, d2 = -1.0 }
+upper = 0.9
+
+[[l1_constraint]]
+name = "budget"
+terms = { d1 = [1.0, 0.0, 0.0], d2 = [0.0, 1.0, 0.0], d3 = [0.0, 0.0, 1.0] }
+upper = 1.5
+"#;

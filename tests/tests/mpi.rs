@@ -1,9 +1,12 @@
 //! `--mpi` end to end under `mpirun --oversubscribe`: a design on 1 to 4 ranks is the
-//! design of one process bit for bit, so is a sweep, a run killed with `kill -9` resumes
-//! on another rank count to the same design, and a build without the feature says so.
+//! design of one process bit for bit, so are a sweep and a worst-case search (whose cell
+//! designs and local searches run whole on the ranks), a run killed with `kill -9`
+//! resumes on another rank count to the same design, and a build without the feature
+//! says so.
 
 use fmusyn_tests::{
-    SMALL_SWEEP, fmusyn, fmusyn_ok, gt_sweep, json, launcher_energy_problem, launcher_problem, mpirun,
+    FAULT_TRAP, SMALL_SWEEP, c_fmu, fmusyn, fmusyn_ok, gt_sweep, json, launcher_energy_problem,
+    launcher_problem, mpirun,
 };
 use serde_json::Value;
 use std::path::Path;
@@ -95,6 +98,45 @@ fn a_sweep_on_ranks_is_the_sweep_of_one_process() {
     let one = sweep("one");
     assert_eq!(one["cells"].as_array().unwrap().len(), 2);
     assert_eq!(sweep("ranks"), one);
+    // Each cell design ran whole on a rank: its file and history are the same too.
+    for cell in ["cell-01", "cell-02"] {
+        for file in ["start-0.json", "start-1.json"] {
+            let start = |out: &str| timeless(json(&dir.path().join(out).join(cell).join(file)));
+            assert_eq!(start("ranks"), start("one"), "{cell}/{file}");
+        }
+        let csv = |out: &str| {
+            let text = std::fs::read_to_string(dir.path().join(out).join(cell).join("start-0.csv")).unwrap();
+            text.lines()
+                .map(|l| l.rsplit_once(',').map_or(l, |(head, _)| head).to_owned())
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(csv("ranks"), csv("one"), "{cell}/start-0.csv");
+    }
+}
+
+#[test]
+fn a_worst_case_search_on_ranks_is_the_search_of_one_process() {
+    let (dir, _fmu) = c_fmu("fault_trap", "FaultTrap.fmu", &[]);
+    std::fs::write(dir.path().join("trap.toml"), FAULT_TRAP).unwrap();
+    fmusyn_ok(dir.path(), &["design", "trap.toml", "--out", "one", "--quiet"]);
+    let one = timeless(json(&dir.path().join("one/result.json")));
+    assert!(
+        one["worst_case"]["rounds"][0]["search"]["starts"]
+            .as_u64()
+            .unwrap()
+            > 1,
+        "local searches to send to the ranks"
+    );
+    for ranks in [2, 4] {
+        let out = format!("ranks-{ranks}");
+        let args = ["design", "trap.toml", "--out", &out, "--quiet", "--mpi"];
+        succeeded(
+            &mpirun(ranks, dir.path(), &args),
+            &format!("the search on {ranks} ranks"),
+        );
+        let r = timeless(json(&dir.path().join(&out).join("result.json")));
+        assert_eq!(r, one, "{ranks} ranks");
+    }
 }
 
 #[test]

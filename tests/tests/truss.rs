@@ -355,3 +355,78 @@ fn a_run_killed_mid_iteration_resumes_to_the_uninterrupted_design() {
         (&full["f"], &full["iterations"], &full["status"])
     );
 }
+
+#[test]
+fn a_stopped_sweep_starts_no_more_designs_and_resumes_to_the_whole_sweep() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = gt_sweep(dir.path(), SMALL_SWEEP);
+    let p = p.to_str().unwrap();
+    let args = |out: &'static str| {
+        [
+            "sweep",
+            p,
+            "--out",
+            out,
+            "--threads",
+            "1",
+            "--max-iterations",
+            "100",
+            "--quiet",
+        ]
+    };
+    fmusyn_tests::fmusyn_ok(dir.path(), &args("whole"));
+    // One design at a time: stop the sweep when its first design is written.
+    let child = std::process::Command::new(fmusyn_tests::fmusyn_binary())
+        .current_dir(dir.path())
+        .args(args("stopped"))
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let first = dir.path().join("stopped/cell-01/start-0.json");
+    let t0 = std::time::Instant::now();
+    while !first.exists() {
+        assert!(t0.elapsed().as_secs() < 120, "no design written");
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    let kill = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("interrupted; finished designs are in"), "{err}");
+    assert!(
+        !err.contains("warning"),
+        "a design that did not start is no failure: {err}"
+    );
+    let stopped = read_json(&dir.path().join("stopped/sweep.json"));
+    let statuses: Vec<&str> = (stopped["cells"].as_array().unwrap().iter())
+        .flat_map(|c| c["runs"].as_array().unwrap())
+        .map(|r| r["status"].as_str().unwrap())
+        .collect();
+    assert_eq!(statuses.len(), 4);
+    assert_ne!(statuses[0], "interrupted", "the first design was finished");
+    assert_eq!(statuses[3], "not_started", "{statuses:?}");
+    assert!(
+        !dir.path().join("stopped/cell-02/start-1.json").exists(),
+        "a design that did not start writes no file"
+    );
+    // Resumed, the sweep runs what is missing and gives the whole sweep's designs.
+    let mut resume = args("stopped").to_vec();
+    resume.push("--resume");
+    fmusyn_tests::fmusyn_ok(dir.path(), &resume);
+    let runs = |out: &str| {
+        let s = read_json(&dir.path().join(out).join("sweep.json"));
+        let runs: Vec<_> = (s["cells"].as_array().unwrap().iter())
+            .flat_map(|c| c["runs"].as_array().unwrap().clone())
+            .map(|mut r| {
+                r.as_object_mut().unwrap().remove("wall_time_s");
+                r
+            })
+            .collect();
+        runs
+    };
+    assert_eq!(runs("stopped"), runs("whole"));
+}

@@ -2,35 +2,7 @@
 //! (`tests/c/fault_trap.c`): a convex degradation over a box, a linear row and an L1
 //! budget, with a second local maximum where the slope at the fault-free point leads.
 
-use fmusyn_tests::{c_fmu, fmusyn_ok, json};
-
-const TRAP: &str = r#"
-[plant]
-fmu = "FaultTrap.fmu"
-start_values = { xi = 2.0 }
-design = { xi = [0.0, 3.0] }
-
-[objective]
-output = { degradation = 1.0 }
-
-[[scenario]]
-name = "plant"
-stop_time = 0.01
-step = 0.01
-
-[worst_case]
-parameters = { d1 = [-1.0, 1.0], d2 = [-1.0, 1.0], d3 = [-1.0, 1.0] }
-
-[[linear_constraint]]
-name = "row"
-terms = { d1 = 1.0, d2 = -1.0 }
-upper = 0.9
-
-[[l1_constraint]]
-name = "budget"
-terms = { d1 = [1.0, 0.0, 0.0], d2 = [0.0, 1.0, 0.0], d3 = [0.0, 0.0, 1.0] }
-upper = 1.5
-"#;
+use fmusyn_tests::{FAULT_TRAP as TRAP, c_fmu, fmusyn_ok, json};
 
 /// The rounds of a run of `text` (in the FMU's folder).
 fn rounds(dir: &std::path::Path, text: &str, out: &str) -> serde_json::Value {

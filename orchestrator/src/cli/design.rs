@@ -8,7 +8,7 @@ use orchestrator::design::drivers::stages::{
     StageProgress, StageSummary, StagedCheckpoint, StagedOutcome, run_stages,
 };
 use orchestrator::design::{
-    DriverError, Evaluated, Evaluator, Point, Problem, Record, RoundsCheckpoint, Stage, Status, TrialFailure,
+    DriverError, Evaluated, Point, Problem, Record, RoundsCheckpoint, Stage, Status, TrialFailure,
     design_worst_case, report,
 };
 use orchestrator::fmu::Fmu;
@@ -445,7 +445,8 @@ pub fn check(
     let problem = load(problem, bounds)?;
     let kappa = report::read_design(&problem, design).map_err(|e| anyhow!(e))?;
     let fmu = Fmu::open(&problem.fmu)?;
-    let ev = Evaluator::build(&problem, &fmu, false, &Backend::of(isolation.isolation()?))
+    let ev = Backend::of(isolation.isolation()?)
+        .evaluator(&problem, &fmu, false)
         .map_err(|e| anyhow!("{}: {e}", problem.path.display()))?;
     let point = ev
         .evaluate(&kappa)

@@ -9,7 +9,7 @@ use super::{RunArgs, stop_flag, thread_pool};
 use anyhow::{Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use orchestrator::design::drivers::sweep::{bounds, bounds_json, cell_dir};
-use orchestrator::design::{Backend, CellResult, Problem, Sweep, SweepRun, report};
+use orchestrator::design::{Backend, CellResult, DriverError, Problem, Run, Sweep, SweepRun, report};
 use orchestrator::fmu::Fmu;
 use orchestrator::plot::{SweepSeries, write_sweep_svg};
 use serde_json::json;
@@ -90,7 +90,9 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
     let wall = started.elapsed().as_secs_f64();
     for (index, c) in results.iter().enumerate() {
         for (k, r) in c.runs.iter().enumerate() {
-            if let Err(e) = r {
+            if let Err(e) = r
+                && !not_started(r)
+            {
                 eprintln!("fmusyn: warning: {file}: cell {} start {k}: {e}", index + 1);
             }
         }
@@ -118,6 +120,11 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
         eprintln!("fmusyn: interrupted; finished designs are in {}", a.out.display());
     }
     Ok(())
+}
+
+/// Whether a design of the sweep did not start, since the sweep had been stopped.
+fn not_started(run: &Result<Run, DriverError>) -> bool {
+    matches!(run, Err(DriverError::NotStarted))
 }
 
 fn axis_label(sweep: &Sweep, j: usize) -> String {
@@ -224,6 +231,15 @@ fn write_report(
                         "objective": r.objective, "max_violation": r.max_violation, "feasible": r.feasible,
                         "wall_time_s": r.wall_time_s, "failed_trials": r.failed_trials,
                     }));
+                }
+                Err(_) if not_started(r) => {
+                    let _ = writeln!(
+                        csv,
+                        "{},{},{series},{k},not_started,,,,false,",
+                        index + 1,
+                        c.cell.x
+                    );
+                    runs.push(json!({ "start": k, "status": "not_started" }));
                 }
                 Err(e) => {
                     let _ = writeln!(csv, "{},{},{series},{k},failed,,,,false,", index + 1, c.cell.x);

@@ -32,11 +32,11 @@ pub mod settings;
 pub mod solver;
 
 pub use drivers::DriverError;
-pub use drivers::optimize::{feasible_set, optimize_from};
 pub use drivers::sweep::{CellResult, Run, SweepRun};
 pub use drivers::worst_case::{Evidence, Round, RoundsCheckpoint, WorstCaseOutcome, design_worst_case};
 pub use eval::envelope::{Violation, signal_values};
 pub use eval::lti_evaluate::{LtiCurve, LtiValue};
+pub use eval::optimize::{Optimized, feasible_set, optimize_from};
 pub use eval::point::{Point, Sensitivities};
 pub use eval::runner::{Backend, Isolation, serve, serve_stdio};
 pub use eval::{EvalError, Evaluator};

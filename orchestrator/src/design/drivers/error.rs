@@ -31,4 +31,7 @@ pub enum DriverError {
     /// first design.
     #[error("{0}")]
     WorstCase(String),
+    /// A design of a sweep was not started, since the sweep had been stopped.
+    #[error("not started: the sweep was stopped")]
+    NotStarted,
 }

@@ -4,7 +4,7 @@
 //! where it was.
 
 use super::error::DriverError;
-use super::optimize::feasible_set;
+use crate::design::eval::optimize::feasible_set;
 use crate::design::eval::point::Point;
 use crate::design::eval::runner::Backend;
 use crate::design::eval::{EvalError, Evaluator};
@@ -157,7 +157,7 @@ pub fn run_stages<'a>(
     let mut last = None;
     for (k, &stage) in problem.options.stages.iter().enumerate().skip(saved.stage) {
         let t0 = Instant::now();
-        let ev = Evaluator::build(problem, fmu, stage == Stage::Linear, backend)?;
+        let ev = backend.evaluator(problem, fmu, stage == Stage::Linear)?;
         progress.stage_started(stage);
         let from = saved.state.clone();
         let mut reported = from.failures.len();

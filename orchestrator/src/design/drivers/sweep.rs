@@ -3,24 +3,24 @@
 //! `cell-NN/start-K.json` with its `start-K.csv` history as soon as it ends; then each
 //! cell's best design copied to `cell-NN/best.json` and checked again from scratch on the
 //! FMU. `--resume` takes a finished design of an earlier sweep of the same problem and
-//! bounds from its file instead of running it again.
+//! bounds from its file instead of running it again. Once the sweep is stopped, the
+//! designs in progress end after their current iteration and the others do not start.
 
 use super::error::DriverError;
-use super::optimize::feasible_set;
-use crate::design::eval::Evaluator;
+use crate::design::eval::optimize::Optimized;
 use crate::design::eval::runner::Backend;
+use crate::design::problem::Derived;
 use crate::design::problem::Problem;
+use crate::design::problem::derived::derive;
 use crate::design::problem::sweep::{Cell, Sweep};
 use crate::design::report;
 use crate::design::settings::Stage;
 use crate::design::solver::function::Evaluated;
-use crate::design::solver::optimizer::Optimizer;
-use crate::design::solver::solution::Checkpoint;
 use crate::fmu::Fmu;
 use rayon::prelude::*;
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// One design of the sweep, as its `start-K.json` records it.
@@ -116,10 +116,8 @@ fn earlier(path: &Path, problem: &Problem, bounds: &Value) -> Option<Run> {
 
 impl SweepRun<'_> {
     /// The problem of `cell`: the base problem with the cell's bounds.
-    fn problem(&self, cell: &Cell) -> Problem {
-        let mut problem = self.base.clone();
-        self.sweep.apply(&mut problem.lti, cell);
-        problem
+    fn problem(&self, cell: &Cell) -> Result<Problem, DriverError> {
+        Ok(derive(self.base, &Derived::Cell(*cell))?)
     }
 
     /// Every design of every cell in parallel (on the current rayon pool), then each
@@ -135,14 +133,15 @@ impl SweepRun<'_> {
             .enumerate()
             .flat_map(|(i, &c)| (0..self.sweep.starts).map(move |k| (i, c, k)))
             .collect();
-        let runs: Vec<Result<Run, DriverError>> = jobs
-            .par_iter()
-            .map(|&(index, cell, k)| {
-                let run = self.design(index, &cell, k);
-                done(index, k, &run);
-                run
-            })
-            .collect();
+        let runs: Vec<Result<Run, DriverError>> = self.backend.install(|| {
+            jobs.par_iter()
+                .map(|&(index, cell, k)| {
+                    let run = self.design(index, &cell, k);
+                    done(index, k, &run);
+                    run
+                })
+                .collect()
+        });
         let mut runs = runs.into_iter();
         let mut results = Vec::new();
         for (index, &cell) in cells.iter().enumerate() {
@@ -161,7 +160,7 @@ impl SweepRun<'_> {
 
     /// Designs `cell` (number `index`) from start `k` and writes its `start-K.json`.
     fn design(&self, index: usize, cell: &Cell, k: usize) -> Result<Run, DriverError> {
-        let problem = self.problem(cell);
+        let problem = self.problem(cell)?;
         let bounds = bounds_json(self.sweep, cell);
         let dir = cell_dir(self.out, index);
         let path = dir.join(format!("start-{k}.json"));
@@ -170,21 +169,19 @@ impl SweepRun<'_> {
         {
             return Ok(run);
         }
+        if self.stop.load(Ordering::Relaxed) {
+            return Err(DriverError::NotStarted);
+        }
         let t0 = Instant::now();
         let kappa = self
             .sweep
             .start(&problem.space, &problem.space.get(&problem.controller), k);
         // One stage per design: the last of options.stages.
         let stage = problem.options.stages.last().copied().unwrap_or(Stage::Nonlinear);
-        let ev = Evaluator::build(&problem, self.fmu, stage == Stage::Linear, &self.backend)?;
-        let from = Checkpoint::start(kappa.clone(), problem.options.delta);
-        let optimizer = Optimizer {
-            options: &problem.options,
-            set: feasible_set(&problem),
-        };
-        let outcome = optimizer.run(&ev, &kappa, from, self.stop, |_, _, _| {})?;
+        let Optimized { outcome, simulations } =
+            (self.backend).optimize(&problem, self.fmu, &kappa, stage == Stage::Linear, self.stop)?;
         let wall = t0.elapsed().as_secs_f64();
-        let mut result = report::result_json(&problem, &outcome, ev.simulations(), wall);
+        let mut result = report::result_json(&problem, &outcome, simulations, wall);
         result["bounds"] = bounds;
         result["start"] = json!(k);
         let text = serde_json::to_vec_pretty(&result).expect("a result of numbers and names serializes");
@@ -217,9 +214,12 @@ impl SweepRun<'_> {
             dir.join("best.json"),
         )
         .map_err(|e| DriverError::Output(format!("{}: {e}", dir.display())))?;
-        let problem = self.problem(cell);
+        let problem = self.problem(cell)?;
         let file = self.base.path.display().to_string();
-        let ev = Evaluator::build(&problem, self.fmu, false, &self.backend).map_err(|e| e.about(&file))?;
+        let ev = self
+            .backend
+            .evaluator(&problem, self.fmu, false)
+            .map_err(|e| e.about(&file))?;
         let point = ev.evaluate(&run.kappa).map_err(|e| e.about(&file))?;
         Ok(point.max_violation())
     }

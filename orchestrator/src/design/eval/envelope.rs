@@ -38,7 +38,7 @@ pub fn signal_at(traj: &Trajectory, column: usize, rate: bool, k: usize) -> f64 
 
 /// The signed violation `psi_k = max(z_k - upper(t_k), lower(t_k) - z_k)` (negative
 /// inside the envelope) and which side is active: +1 upper, -1 lower.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Violation {
     pub times: Vec<f64>,
     pub psi: Vec<f64>,

@@ -7,7 +7,7 @@ use super::error::EvalError;
 use super::lti_evaluate::{LtiCheck, LtiCurve, LtiValue, ParameterStep};
 use super::models::Models;
 use super::point::{Point, Sensitivities, objective_value};
-use super::runner::{Backend, Job, Runner};
+use super::runner::{InProcess, Job, Runner};
 use crate::design::problem::{Objective, Problem};
 use crate::design::solver::function::{DesignFunction, Piece};
 use crate::drive::Drive;
@@ -39,7 +39,7 @@ impl<'a> Evaluator<'a> {
     /// Checks every name of the problem against the FMU; scenarios run on the FMU
     /// in-process (or on the linearization where the problem says so).
     pub fn new(problem: &'a Problem, fmu: &'a Fmu) -> Result<Self, EvalError> {
-        Self::build(problem, fmu, false, &Backend::InProcess)
+        Self::with_runner(problem, fmu, false, Arc::new(InProcess::new(problem, fmu)?))
     }
 
     /// The problem evaluated.
@@ -49,19 +49,7 @@ impl<'a> Evaluator<'a> {
 
     /// Every scenario on the FMU's linearization (the linear design stage).
     pub fn linear(problem: &'a Problem, fmu: &'a Fmu) -> Result<Self, EvalError> {
-        Self::build(problem, fmu, true, &Backend::InProcess)
-    }
-
-    /// [`Evaluator::new`] (or [`Evaluator::linear`] if `linear`), with every FMU call
-    /// made on `backend`.
-    pub fn build(
-        problem: &'a Problem,
-        fmu: &'a Fmu,
-        linear: bool,
-        backend: &Backend,
-    ) -> Result<Self, EvalError> {
-        let runner = backend.runner(problem, fmu)?;
-        Self::with_runner(problem, fmu, linear, runner)
+        Self::with_runner(problem, fmu, true, Arc::new(InProcess::new(problem, fmu)?))
     }
 
     /// The evaluator whose FMU work runs on `runner` (which has checked the problem's

@@ -20,18 +20,18 @@ use faer::c64;
 use nalgebra::DMatrix;
 
 /// The value of one constraint on one variant.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LtiValue {
     pub name: String,
     pub variant: String,
-    pub kind: &'static str,
+    /// The table name of the constraint (`LtiKind::label`).
+    pub kind: String,
     pub hard: bool,
     /// The spectral abscissa (1/s), the peak singular value, the H2 norm or the variance.
     pub measure: f64,
     /// Signed violation, `<= 0` when met.
     pub violation: f64,
     /// H-infinity: where the peak is (rad/s); abscissa: imaginary part of the leading pole.
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub frequency: Option<f64>,
 }
 
@@ -183,7 +183,7 @@ impl LtiCheck {
         Ok(LtiValue {
             name: k.name.clone(),
             variant: self.variant.clone(),
-            kind: k.kind.label(),
+            kind: k.kind.label().to_owned(),
             hard,
             measure,
             violation: violation(k, measure),

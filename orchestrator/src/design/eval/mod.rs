@@ -21,6 +21,7 @@ mod evaluator;
 pub mod interconnect;
 pub mod lti_evaluate;
 mod models;
+pub mod optimize;
 pub mod point;
 pub mod runner;
 

@@ -9,7 +9,7 @@ use crate::design::solver::function::Evaluated;
 use crate::trajectory::Trajectory;
 
 /// Responses and constraint values at one design.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Point {
     pub kappa: Vec<f64>,
     /// One closed-loop response per scenario.

@@ -1,34 +1,42 @@
-//! Problems derived from a validated problem for the worst-case search of seed 000: the
-//! search of a design's worst fault (the fault parameters designed, `-Gamma` minimized,
-//! the `[worst_case.limits]` hard envelopes of one short scenario) and the design against
-//! a finite set of faults (each a plant variant `worst<k>`, their largest `Gamma`
-//! minimized). Each is what the problem file would give with those sections written
-//! into it; an isolated worker derives the same problem from the file and the
-//! [`Derived`] recipe.
+//! Problems derived from a validated problem: a cell of its `[sweep]` (the swept bounds
+//! set), and for the worst-case search of seed 000 the search of a design's worst fault
+//! (the fault parameters designed, `-Gamma` minimized, the `[worst_case.limits]` hard
+//! envelopes of one short scenario) and the design against a finite set of faults (each
+//! a plant variant `worst<k>`, their largest `Gamma` minimized). Each is what the
+//! problem file would give with those sections written into it; an isolated worker or
+//! an MPI rank derives the same problem from the file and the [`Derived`] recipe.
 
 use super::error::ProblemError;
 use super::l1_constraint::L1Constraint;
 use super::linear_constraint::LinearConstraint;
 use super::schema::ParameterValue;
 use super::space::DesignSpace;
-use super::validated::{Envelope, Objective, Problem, Scenario, SignalRef};
-use super::worst_case::{Derived, WorstCase};
+use super::validated::{Derived, Envelope, Objective, Problem, Scenario, SignalRef};
+use super::worst_case::WorstCase;
 use crate::controller::Controller;
 use crate::simulate::Setup;
 use crate::variables::StartValue;
 
-/// The problem `how` derives from `base` (the problem of a file with a `[worst_case]`).
+/// The problem `how` derives from `base` (the problem of a file with a `[sweep]` for a
+/// cell, with a `[worst_case]` otherwise).
 pub fn derive(base: &Problem, how: &Derived) -> Result<Problem, ProblemError> {
-    let wc = base
-        .worst_case
-        .as_ref()
-        .ok_or("a derived problem needs a [worst_case] section".to_owned())
-        .map_err(ProblemError::Change)?;
+    let missing = |name: &str| ProblemError::Change(format!("a derived problem needs a [{name}] section"));
+    let worst_case = || base.worst_case.as_ref().ok_or_else(|| missing("worst_case"));
     match how {
-        Derived::Search { design } => search_problem(base, wc, design),
-        Derived::Design { faults } => design_problem(base, wc, faults),
+        Derived::Cell(cell) => {
+            let sweep = base.sweep.as_ref().ok_or_else(|| missing("sweep"))?;
+            let mut p = base.clone();
+            sweep.apply(&mut p.lti, cell);
+            p.derived = Some(how.clone());
+            Ok(p)
+        }
+        Derived::Search { design } => {
+            search_problem(base, worst_case()?, design).map_err(ProblemError::Change)
+        }
+        Derived::Design { faults } => {
+            design_problem(base, worst_case()?, faults).map_err(ProblemError::Change)
+        }
     }
-    .map_err(ProblemError::Change)
 }
 
 /// A number as a start value, as the problem file gives it.

@@ -17,4 +17,4 @@ pub mod worst_case;
 pub use error::ProblemError;
 pub use schema::ObjectiveKind;
 pub use validate::MAX_NAME_BYTES;
-pub use validated::{Envelope, InterfaceRequest, Objective, Problem, Scenario, SignalRef};
+pub use validated::{Derived, Envelope, InterfaceRequest, Objective, Problem, Scenario, SignalRef};

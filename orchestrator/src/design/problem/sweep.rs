@@ -68,7 +68,7 @@ pub struct Sweep {
 }
 
 /// One combination of bounds.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Cell {
     /// Index of the `x` value.
     pub i: usize,

@@ -7,8 +7,8 @@ use super::linear_constraint::LinearConstraint;
 use super::lti_constraint::{LtiConstraint, LtiKind};
 use super::schema::ObjectiveKind;
 use super::space::DesignSpace;
-use super::sweep::Sweep;
-use super::worst_case::{Derived, WorstCase};
+use super::sweep::{Cell, Sweep};
+use super::worst_case::WorstCase;
 use crate::controller::Controller;
 use crate::design::settings::Options;
 use crate::fmu::Kind;
@@ -126,6 +126,17 @@ pub struct Scenario {
     pub envelopes: Vec<Envelope>,
     /// Runs on the FMU's linearization (its variant is in `plant.linearized`).
     pub linearized: bool,
+}
+
+/// How a problem is derived from its problem file's.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum Derived {
+    /// One cell of the `[sweep]`: its bounds set on the swept constraints.
+    Cell(Cell),
+    /// The search of the worst fault of the design `design`.
+    Search { design: Vec<f64> },
+    /// The design against the faults `faults` (in `worst_case.parameters` order).
+    Design { faults: Vec<Vec<f64>> },
 }
 
 /// A validated problem.

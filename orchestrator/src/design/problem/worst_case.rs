@@ -87,13 +87,3 @@ impl WorstCase {
         Ok(())
     }
 }
-
-/// How a problem of the worst-case search is derived from its problem file's (see
-/// [`super::derived`]).
-#[derive(Clone, Debug, PartialEq, serde::Serialize, Deserialize)]
-pub enum Derived {
-    /// The search of the worst fault of the design `design`.
-    Search { design: Vec<f64> },
-    /// The design against the faults `faults` (in `worst_case.parameters` order).
-    Design { faults: Vec<Vec<f64>> },
-}

@@ -76,7 +76,7 @@ pub fn constraints(problem: &Problem, point: &Point) -> Vec<ConstraintRow> {
     for v in &point.lti {
         rows.push(ConstraintRow {
             name: format!("{} [{}]", v.name, v.variant),
-            kind: v.kind.into(),
+            kind: v.kind.clone(),
             scenario: None,
             variant: Some(v.variant.clone()),
             signal: None,

@@ -1,7 +1,7 @@
 //! Why the solver stopped without an outcome, or refused a state to resume from.
 
 /// What ended a run of Algorithm 1 without an outcome. `E` is the design function's error.
-#[derive(Debug, thiserror::Error)]
+#[derive(Debug, thiserror::Error, serde::Serialize, serde::Deserialize)]
 pub enum SolverError<E> {
     /// The design function failed where the run cannot go on without it: at the start,
     /// or for the problem's own start design. (A failed line-search trial only
@@ -15,7 +15,7 @@ pub enum SolverError<E> {
 
 /// The feasible set has no point nearest to a design: its rows, budgets and bounds
 /// leave no feasible design, or the projection's QP failed.
-#[derive(Debug, thiserror::Error)]
+#[derive(Debug, thiserror::Error, serde::Serialize, serde::Deserialize)]
 #[error("{0}")]
 pub struct NoProjection(pub String);
 

@@ -4,7 +4,7 @@
 use super::error::InvalidCheckpoint;
 
 /// Why the run ended. Not converging is an outcome, not an error.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Status {
     /// Every constraint is met.
@@ -43,7 +43,7 @@ pub struct TrialFailure {
 }
 
 /// Where the wall time of a run went.
-#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Timing {
     /// Simulations (responses, sensitivities, line-search trials).
     pub simulation_s: f64,
@@ -53,6 +53,7 @@ pub struct Timing {
 }
 
 /// The outcome of a run.
+#[derive(serde::Serialize, serde::Deserialize)]
 pub struct Outcome<P> {
     pub status: Status,
     pub initial: P,

@@ -17,13 +17,13 @@
 mod search;
 
 use crate::design::drivers::error::DriverError;
-use crate::design::drivers::optimize::optimize_from;
-use crate::design::eval::Evaluator;
+use crate::design::eval::optimize::optimize_from;
 use crate::design::eval::point::Point;
 use crate::design::eval::runner::Backend;
+use crate::design::problem::Derived;
 use crate::design::problem::Problem;
 use crate::design::problem::derived::derive;
-use crate::design::problem::worst_case::{Derived, WorstCase};
+use crate::design::problem::worst_case::WorstCase;
 use crate::design::solver::error::InvalidCheckpoint;
 use crate::design::solver::solution::Outcome;
 use crate::fmu::Fmu;
@@ -108,7 +108,7 @@ fn run(
     backend: &Backend,
     stop: &AtomicBool,
 ) -> Result<Outcome<Point>, DriverError> {
-    let ev = Evaluator::build(p, fmu, false, backend)?;
+    let ev = backend.evaluator(p, fmu, false)?;
     Ok(optimize_from(&ev, &start, stop)?)
 }
 

@@ -5,19 +5,21 @@
 //!    every box corner pulled back along its ray onto the set's boundary (the extreme
 //!    faults), and hit-and-run points of the set;
 //! 2. one simulation of each (in parallel), the objective `Gamma` and the limits;
-//! 3. local maximizations ([`optimize_from`] on the search problem) from the candidates
+//! 3. local maximizations (whole runs of Algorithm 1 on the search problem, on the
+//!    backend: [`Backend::optimize`]) from the candidates
 //!    that are the best of their neighbourhood (one per ridge the samples see), the best
 //!    first, then from the best of the others;
 //! 4. the largest value found, with its evidence: how many local searches ran and how many
 //!    ended within 0.1% of it.
 
 use crate::design::drivers::error::DriverError;
-use crate::design::drivers::optimize::optimize_from;
+use crate::design::eval::EvalError;
+use crate::design::eval::optimize::feasible_set;
 use crate::design::eval::runner::Backend;
-use crate::design::eval::{EvalError, Evaluator};
+use crate::design::problem::Derived;
 use crate::design::problem::Problem;
 use crate::design::problem::derived::{derive, fault_order};
-use crate::design::problem::worst_case::{Derived, WorstCase};
+use crate::design::problem::worst_case::WorstCase;
 use crate::design::solver::error::SolverError;
 use crate::design::solver::feasible_set::FeasibleSet;
 use crate::fmu::Fmu;
@@ -133,7 +135,7 @@ impl Search<'_> {
                 design: kappa.to_vec(),
             },
         )?;
-        let ev = Evaluator::build(&p, self.fmu, false, &self.backend)?;
+        let ev = self.backend.evaluator(&p, self.fmu, false)?;
         let order = fault_order(&p, wc);
         let to_search = |f: &[f64]| -> Vec<f64> { order.iter().map(|&k| f[k]).collect() };
         let to_faults = |x: &[f64]| -> Vec<f64> {
@@ -143,12 +145,7 @@ impl Search<'_> {
             }
             f
         };
-        let set = FeasibleSet {
-            lower: p.space.vars.iter().map(|v| v.lower).collect(),
-            upper: p.space.vars.iter().map(|v| v.upper).collect(),
-            rows: p.linear_constraints.clone(),
-            budgets: p.l1_constraints.clone(),
-        };
+        let set = feasible_set(&p);
         let d = set.lower.len();
         let mut rng = fastrand::Rng::with_seed(wc.seed.wrapping_add(round as u64));
 
@@ -175,10 +172,11 @@ impl Search<'_> {
             let point = ev.evaluate(x)?;
             Ok(point.g.is_none_or(|g| g <= 0.0).then_some(-point.f * scale))
         };
-        let screened: Vec<Option<f64>> = candidates
-            .par_iter()
-            .map(|x| value_at(x).ok().flatten())
-            .collect();
+        let screened: Vec<Option<f64>> = self.backend.install(|| {
+            (candidates.par_iter())
+                .map(|x| value_at(x).ok().flatten())
+                .collect()
+        });
         let mut failed = screened.iter().filter(|v| v.is_none()).count();
 
         // Local searches from the best candidates that are each the best of their
@@ -188,19 +186,23 @@ impl Search<'_> {
         // back along its ray from the center onto the set and simulated there.
         // Each end and its value (none where the limits fail).
         type End = Result<(Vec<f64>, Option<f64>), SolverError<EvalError>>;
-        let local: Vec<End> = chosen
-            .par_iter()
-            .map(|&i| {
-                let o = optimize_from(&ev, &candidates[i], self.stop)?;
-                if set.contains(&o.best.kappa, 0.0) {
-                    let feasible = o.best.g.is_none_or(|g| g <= 0.0);
-                    return Ok((o.best.kappa.clone(), feasible.then_some(-o.best.f * scale)));
-                }
-                let x = set.toward(&center, &o.best.kappa);
-                let value = value_at(&x).map_err(SolverError::Function)?;
-                Ok((x, value))
-            })
-            .collect();
+        let local: Vec<End> = self.backend.install(|| {
+            (chosen.par_iter())
+                .map(|&i| {
+                    let o = (self
+                        .backend
+                        .optimize(&p, self.fmu, &candidates[i], false, self.stop)?)
+                    .outcome;
+                    if set.contains(&o.best.kappa, 0.0) {
+                        let feasible = o.best.g.is_none_or(|g| g <= 0.0);
+                        return Ok((o.best.kappa.clone(), feasible.then_some(-o.best.f * scale)));
+                    }
+                    let x = set.toward(&center, &o.best.kappa);
+                    let value = value_at(&x).map_err(SolverError::Function)?;
+                    Ok((x, value))
+                })
+                .collect()
+        });
         let mut best: Option<(Vec<f64>, f64)> = None;
         for (x, v) in candidates.iter().zip(&screened) {
             if let Some(v) = *v

@@ -15,9 +15,9 @@
 use super::in_process::InProcess;
 use super::job::{Done, Job, Runner};
 use crate::design::eval::EvalError;
+use crate::design::problem::Derived;
 use crate::design::problem::Problem;
 use crate::design::problem::derived::derive;
-use crate::design::problem::worst_case::Derived;
 use crate::fmu::Fmu;
 use crate::linearize::Linearization;
 use crate::trajectory::Trajectory;
