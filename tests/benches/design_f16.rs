@@ -32,8 +32,8 @@ fn main() {
         design.scenarios.len()
     );
     println!(
-        "{:<8} {:>10} {:>6} {:>12} {:>9} {:>8} {:>14}",
-        "threads", "wall (s)", "iter", "simulations", "sim (s)", "QP (s)", "max violation"
+        "{:<8} {:>10} {:>6} {:>12} {:>9} {:>9} {:>8} {:>14}",
+        "threads", "wall (s)", "iter", "simulations", "to final", "sim (s)", "QP (s)", "max violation"
     );
     let mut result = None;
     for threads in [1, 2] {
@@ -52,11 +52,12 @@ fn main() {
             .unwrap();
         let (o, sims) = &best;
         println!(
-            "{:<8} {:>10.3} {:>6} {:>12} {:>9.3} {:>8.3} {:>14.3e}",
+            "{:<8} {:>10.3} {:>6} {:>12} {:>9} {:>9.3} {:>8.3} {:>14.3e}",
             threads,
             o.timing.total_s,
             o.iterations,
             sims,
+            o.simulations_to(o.best.max_violation()).map_or(0, |(_, n)| n),
             o.timing.simulation_s,
             o.timing.qp_s,
             o.best.max_violation()

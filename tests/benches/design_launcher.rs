@@ -120,8 +120,17 @@ fn main() {
         p.scenarios.len()
     );
     println!(
-        "{:<34} {:>7} {:>10} {:>6} {:>11} {:>9} {:>8} {:>8} {:>13}",
-        "stage", "threads", "wall (s)", "iter", "simulations", "sim (s)", "QP (s)", "other", "max violation"
+        "{:<34} {:>7} {:>10} {:>6} {:>11} {:>9} {:>9} {:>8} {:>8} {:>13}",
+        "stage",
+        "threads",
+        "wall (s)",
+        "iter",
+        "simulations",
+        "to final",
+        "sim (s)",
+        "QP (s)",
+        "other",
+        "max violation"
     );
     let (lin, _) = run(&p, &fmu, true, &kappa0, 1);
     let kappa_lin = lin.best.kappa.clone();
@@ -141,12 +150,13 @@ fn main() {
             let t = o.timing;
             walls.push(t.total_s);
             println!(
-                "{:<34} {:>7} {:>10.3} {:>6} {:>11} {:>9.3} {:>8.4} {:>8.4} {:>13.3e}",
+                "{:<34} {:>7} {:>10.3} {:>6} {:>11} {:>9} {:>9.3} {:>8.4} {:>8.4} {:>13.3e}",
                 name,
                 threads,
                 t.total_s,
                 o.iterations,
                 sims,
+                o.simulations_to(o.best.max_violation()).map_or(0, |(_, n)| n),
                 t.simulation_s,
                 t.qp_s,
                 t.total_s - t.simulation_s - t.qp_s,

@@ -10,7 +10,7 @@
 //! within 0.1% of `E_M`).
 
 use fmusyn_tests::bundled_problem_text;
-use orchestrator::design::{Backend, Evaluator, Problem, design_worst_case, optimize_from};
+use orchestrator::design::{Backend, Evaluated, Evaluator, Problem, design_worst_case, optimize_from};
 use orchestrator::fmu::Fmu;
 use spacecraft::{Data, Section, Structure, solutions, solve};
 use std::f64::consts::FRAC_PI_2;
@@ -65,8 +65,8 @@ fn main() {
     let kappa0 = p.space.get(&p.controller);
     println!("spacecraft Case 1 ({} flange-depth coefficients)", kappa0.len());
     println!(
-        "{:<8} {:>10} {:>6} {:>12} {:>9} {:>18}",
-        "threads", "wall (s)", "iter", "simulations", "sim (s)", "maneuver time (s)"
+        "{:<8} {:>10} {:>6} {:>12} {:>9} {:>9} {:>18}",
+        "threads", "wall (s)", "iter", "simulations", "to final", "sim (s)", "maneuver time (s)"
     );
     for threads in [1, 2] {
         let pool = rayon::ThreadPoolBuilder::new()
@@ -80,11 +80,12 @@ fn main() {
         let stop = AtomicBool::new(false);
         let o = pool.install(|| optimize_from(&ev, &kappa0, &stop)).unwrap();
         println!(
-            "{:<8} {:>10.3} {:>6} {:>12} {:>9.3} {:>18.6}",
+            "{:<8} {:>10.3} {:>6} {:>12} {:>9} {:>9.3} {:>18.6}",
             threads,
             o.timing.total_s,
             o.iterations,
             ev.simulations(),
+            o.simulations_to(o.best.max_violation()).map_or(0, |(_, n)| n),
             o.timing.simulation_s,
             o.best.f
         );

@@ -360,6 +360,21 @@ label = "seed"
 values = [[3553.6, 2393.5]]
 "#;
 
+/// Sends `signal` (a `kill` option such as `-INT`) to `child` once `file` exists, within
+/// `seconds`.
+pub fn signal_when(child: &std::process::Child, file: &Path, signal: &str, seconds: u64) {
+    let t0 = std::time::Instant::now();
+    while !file.exists() {
+        assert!(t0.elapsed().as_secs() < seconds, "no {}", file.display());
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    let kill = Command::new("kill")
+        .args([signal, &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+}
+
 /// A worst-case problem on `tests/c/fault_trap.c` (`FaultTrap.fmu` in the same folder):
 /// a convex degradation over a box, a linear row and an L1 budget.
 pub const FAULT_TRAP: &str = r#"

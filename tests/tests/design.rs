@@ -54,6 +54,49 @@ fn a_pi_loop_on_a_foreign_fmu_meets_its_envelopes() {
     assert_eq!(c["constraints"].as_array().unwrap().len(), 2);
 }
 
+/// The `simulations` of the first `history.csv` row at or below `target`.
+fn simulations_to(history: &Path, target: f64) -> Option<u64> {
+    let text = std::fs::read_to_string(history).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let column = |name: &str| head.iter().position(|h| *h == name).unwrap();
+    let (v, n) = (column("max_violation"), column("simulations"));
+    lines
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .find(|row| row[v].parse::<f64>().unwrap() <= target)
+        .map(|row| row[n].parse().unwrap())
+}
+
+#[test]
+fn result_json_counts_the_simulations_to_the_target_violation() {
+    let (dir, _) = lag_fmu(&[]);
+    std::fs::write(dir.path().join("pi.toml"), PI).unwrap();
+    ok(dir.path(), &["design", "pi.toml", "--out", "final", "--quiet"]);
+    let r = json(&dir.path().join("final/result.json"));
+    let to = &r["simulations_to_target"];
+    // By default the target is the final violation, reached at the last row.
+    assert_eq!(to["target_violation"], 0.0);
+    assert_eq!(to["iteration"], r["iterations"]);
+    assert_eq!(to["simulations"], r["simulations"]);
+    // A looser target is reached earlier, at the first row at or below it.
+    let start = r["initial"]["max_violation"].as_f64().unwrap();
+    assert!(!PI.contains("[options]"));
+    let loose = format!("{PI}\n[options]\ntarget_violation = {}\n", start / 4.0);
+    std::fs::write(dir.path().join("loose.toml"), loose).unwrap();
+    ok(dir.path(), &["design", "loose.toml", "--out", "loose", "--quiet"]);
+    let r = json(&dir.path().join("loose/result.json"));
+    let n = r["simulations_to_target"]["simulations"].as_u64().unwrap();
+    assert_eq!(
+        Some(n),
+        simulations_to(&dir.path().join("loose/history.csv"), start / 4.0)
+    );
+    assert!(
+        n < r["simulations"].as_u64().unwrap(),
+        "{n} of {}",
+        r["simulations"]
+    );
+}
+
 #[test]
 fn a_first_order_state_space_controller_is_designed_too() {
     let (dir, _) = lag_fmu(&[]);
@@ -257,17 +300,7 @@ fn a_signal_ends_the_run_with_the_best_design_written(signal: &str) {
         .spawn()
         .unwrap();
     // The first checkpoint is written after the start is evaluated; interrupt then.
-    let checkpoint = dir.path().join("out/checkpoint.json");
-    let t0 = std::time::Instant::now();
-    while !checkpoint.exists() {
-        assert!(t0.elapsed().as_secs() < 60, "no checkpoint");
-        std::thread::sleep(std::time::Duration::from_millis(2));
-    }
-    let kill = std::process::Command::new("kill")
-        .args([signal, &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(kill.success());
+    fmusyn_tests::signal_when(&child, &dir.path().join("out/checkpoint.json"), signal, 60);
     let out = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{err}");

@@ -383,16 +383,7 @@ fn a_stopped_sweep_starts_no_more_designs_and_resumes_to_the_whole_sweep() {
         .spawn()
         .unwrap();
     let first = dir.path().join("stopped/cell-01/start-0.json");
-    let t0 = std::time::Instant::now();
-    while !first.exists() {
-        assert!(t0.elapsed().as_secs() < 120, "no design written");
-        std::thread::sleep(std::time::Duration::from_millis(2));
-    }
-    let kill = std::process::Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(kill.success());
+    fmusyn_tests::signal_when(&child, &first, "-INT", 120);
     let out = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{err}");

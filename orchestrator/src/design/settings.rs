@@ -17,6 +17,14 @@ pub struct Options {
     pub gamma: f64,
     /// Initial quadratic weight delta of the tangent program (22).
     pub delta: f64,
+    /// How delta follows a step accepted at full length: `"halve"` always halves it;
+    /// `"ratio"` divides it by 10 where the progress made is at least 3/4 of the
+    /// tangent model's prediction (the model is trusted), and halves it otherwise.
+    pub trust: Trust,
+    /// If given, the first tangent step of a new run is about this fraction of
+    /// `1 + |kappa|` long: delta is lowered from `delta` (by tangent programs only, with
+    /// no simulation) until the step is that long or stops growing.
+    pub initial_step: Option<f64>,
     /// Stop when the tangent step is shorter than `step_tolerance * (1 + |kappa|)`.
     pub step_tolerance: f64,
     /// Stop when the predicted decrease is smaller than this.
@@ -34,9 +42,21 @@ pub struct Options {
     /// `"bfgs"` (`delta I + B`, `B` a damped BFGS estimate of the curvature of the
     /// tangent model's Lagrangian, for smooth problems with many variables).
     pub metric: Metric,
+    /// The maximum violation at which a design counts as done for `result.json`'s
+    /// `simulations_to_target` (the simulations spent to reach it); by default the final
+    /// one. The search goes on past it: this measures, it does not stop.
+    pub target_violation: Option<f64>,
     /// The stages run in order, each starting from the previous one's result:
     /// `"linear"` (the FMU's linearization per variant) and `"nonlinear"` (the FMU).
     pub stages: Vec<Stage>,
+}
+
+/// How the quadratic weight follows a step accepted at full length.
+#[derive(Clone, Copy, Debug, Deserialize, serde::Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum Trust {
+    Halve,
+    Ratio,
 }
 
 /// The quadratic term of the tangent program.
@@ -63,6 +83,8 @@ impl Default for Options {
             beta: 0.5,
             gamma: 0.1,
             delta: 1.0,
+            trust: Trust::Halve,
+            initial_step: None,
             step_tolerance: 1e-8,
             model_tolerance: 1e-12,
             central_differences: false,
@@ -70,6 +92,7 @@ impl Default for Options {
             peaks_per_band: 8,
             modes_per_abscissa: 4,
             metric: Metric::Identity,
+            target_violation: None,
             stages: vec![Stage::Nonlinear],
         }
     }

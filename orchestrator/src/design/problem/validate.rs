@@ -422,6 +422,14 @@ fn options(file: &ProblemFile) -> Result<(), String> {
     if o.stages.is_empty() {
         return Err("options.stages is empty".into());
     }
+    if let Some(t) = o.target_violation.filter(|t| !(t.is_finite() && *t >= 0.0)) {
+        return Err(format!(
+            "options.target_violation is {t}; it must be a number >= 0"
+        ));
+    }
+    if let Some(s) = o.initial_step.filter(|s| !(s.is_finite() && *s > 0.0)) {
+        return Err(format!("options.initial_step is {s}; it must be a number > 0"));
+    }
     Ok(())
 }
 
@@ -492,6 +500,7 @@ fn exact_rows(file: &ProblemFile, space: &DesignSpace, base: &Path) -> Result<Ex
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::design::settings::Trust;
 
     const OK: &str = r#"
 [plant]
@@ -639,5 +648,26 @@ upper = [[0.0, 5.0]]
         assert!(e.contains("line") && e.contains("stop_tme"), "{e}");
         let e = parse(&OK.replace("[0.0, 10.0]", "[2.0, 10.0]")).unwrap_err();
         assert!(e.contains("outside its bounds"), "{e}");
+    }
+
+    #[test]
+    fn the_trust_options_are_read_and_checked() {
+        let options = |lines: &str| parse(&format!("{OK}\n[options]\n{lines}\n"));
+        let o = options("trust = \"ratio\"\ninitial_step = 0.3\ntarget_violation = 2e-4")
+            .unwrap()
+            .options;
+        assert_eq!(
+            (o.trust, o.initial_step, o.target_violation),
+            (Trust::Ratio, Some(0.3), Some(2e-4))
+        );
+        let e = options("target_violation = -1.0").unwrap_err();
+        assert!(e.contains("options.target_violation is -1"), "{e}");
+        let e = options("initial_step = 0.0").unwrap_err();
+        assert!(e.contains("options.initial_step is 0"), "{e}");
+        let e = options("trust = \"double\"").unwrap_err();
+        assert!(
+            e.contains("unknown variant `double`") && e.contains("line"),
+            "{e}"
+        );
     }
 }

@@ -121,11 +121,27 @@ pub fn result_json(
         "iterations": outcome.iterations,
         "failed_trials": outcome.failures,
         "simulations": simulations,
+        "simulations_to_target": simulations_to_target(problem, outcome, simulations),
         "wall_time_s": wall_time_s,
         "problem": problem.path.display().to_string(),
         "problem_sha256": problem.sha256,
         "initial": { "design": design_json(problem, &outcome.initial.kappa), "max_violation": outcome.initial.max_violation() },
         "options": problem.options,
+    })
+}
+
+/// The first iterate of the run's last stage whose maximum violation is at most
+/// `options.target_violation` (by default the final one), and the simulations spent up to
+/// it over the whole run (`simulations` in all; the last stage's rows count from the
+/// stage's start).
+fn simulations_to_target(problem: &Problem, outcome: &Outcome<Point>, simulations: usize) -> Value {
+    let target = (problem.options.target_violation).unwrap_or_else(|| outcome.best.max_violation());
+    let earlier = simulations.saturating_sub(outcome.history.last().map_or(0, |r| r.simulations));
+    let reached = outcome.simulations_to(target);
+    json!({
+        "target_violation": target,
+        "iteration": reached.map(|(it, _)| it),
+        "simulations": reached.map(|(_, n)| earlier + n),
     })
 }
 

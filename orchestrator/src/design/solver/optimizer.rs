@@ -11,7 +11,10 @@
 //! `delta` (down to 1e-8), so the next tangent step may be longer; a step accepted only
 //! after backtracking to `xi` multiplies it by `1 / xi` (up to 1e8); a line search that
 //! fails, or a tangent program the QP solver cannot solve, multiplies it by 10 and solves
-//! the tangent program again (at most 6 times).
+//! the tangent program again (at most 6 times). With `trust = "ratio"`, a full step that
+//! makes at least 3/4 of the predicted progress divides `delta` by 10 instead of 2; with
+//! `initial_step`, a new run first lowers `delta` until its first step has that length
+//! relative to the design (tangent programs only, no evaluation).
 
 use super::bfgs::update_bfgs;
 use super::error::SolverError;
@@ -19,7 +22,7 @@ use super::feasible_set::FeasibleSet;
 use super::function::{DesignFunction, Evaluated};
 use super::solution::{Checkpoint, Outcome, Record, Status, Timing, TrialFailure};
 use super::tangent::{model_rows, solve};
-use crate::design::settings::{Metric, Options};
+use crate::design::settings::{Metric, Options, Trust};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
@@ -31,6 +34,25 @@ pub fn progress(new_f: f64, new_g: Option<f64>, old: &impl Evaluated, mu: f64) -
         Some(g) => objective.max(g - g_plus),
         None => objective,
     }
+}
+
+/// The weight at which the first tangent step, `length(delta)` long, is about `target`
+/// long: lowered from `delta` (the step is about inversely proportional to it while the
+/// quadratic term binds) until the step is at least half the target or stops growing.
+fn initial_delta(mut delta: f64, target: f64, length: impl Fn(f64) -> f64) -> f64 {
+    let mut step = length(delta);
+    for _ in 0..10 {
+        if !(step > 0.0 && step < 0.5 * target) {
+            break;
+        }
+        let lower = (delta * step / target).max(1e-8);
+        let longer = length(lower);
+        if longer < 1.1 * step {
+            break;
+        }
+        (delta, step) = (lower, longer);
+    }
+    delta
 }
 
 fn norm(v: &[f64]) -> f64 {
@@ -149,6 +171,13 @@ fn run<F: DesignFunction>(
         let lo: Vec<f64> = lower.iter().zip(point.kappa()).map(|(l, k)| l - k).collect();
         let hi: Vec<f64> = upper.iter().zip(point.kappa()).map(|(u, k)| u - k).collect();
         let constraints = set.step_constraints(point.kappa(), &vec![1.0; q]);
+        if let Some(fraction) = o.initial_step.filter(|_| it == 0) {
+            let length = |delta: f64| {
+                let solved = solve(&rows, delta, &metric, &lo, &hi, &constraints);
+                solved.map_or(0.0, |t| norm(&t.h))
+            };
+            delta = initial_delta(delta, fraction * (1.0 + norm(point.kappa())), length);
+        }
         let mut accepted = None;
         let mut vanished = false;
         for _retry in 0..6 {
@@ -191,16 +220,17 @@ fn run<F: DesignFunction>(
                 // decrease, here or in the sensitivities of an accepted trial: backtrack.
                 let t = Instant::now();
                 let evaluated = ev.evaluate(&trial).and_then(|p| {
-                    if progress(p.f(), p.g(), &point, o.mu) <= o.gamma * xi * theta {
-                        ev.linearize(&trial).map(Some)
+                    let made = progress(p.f(), p.g(), &point, o.mu);
+                    if made <= o.gamma * xi * theta {
+                        ev.linearize(&trial).map(|l| Some((l, made / (xi * theta))))
                     } else {
                         Ok(None)
                     }
                 });
                 timed(&mut sim_s, t);
                 match evaluated {
-                    Ok(Some(linearized)) => {
-                        accepted = Some((linearized, xi, step * xi, tangent.multipliers.clone()));
+                    Ok(Some((linearized, ratio))) => {
+                        accepted = Some((linearized, xi, ratio, step * xi, tangent.multipliers.clone()));
                         break;
                     }
                     Ok(None) => {}
@@ -217,7 +247,7 @@ fn run<F: DesignFunction>(
             }
             delta = (delta * 10.0).min(1e8);
         }
-        let Some(((next, next_pieces), xi, step, multipliers)) = accepted else {
+        let Some(((next, next_pieces), xi, ratio, step, multipliers)) = accepted else {
             status = if vanished {
                 Status::Stationary
             } else {
@@ -226,7 +256,12 @@ fn run<F: DesignFunction>(
             break;
         };
         delta = if xi == 1.0 {
-            (delta / 2.0).max(1e-8)
+            let shrink = if o.trust == Trust::Ratio && ratio >= 0.75 {
+                10.0
+            } else {
+                2.0
+            };
+            (delta / shrink).max(1e-8)
         } else {
             (delta / xi).min(1e8)
         };
@@ -458,6 +493,70 @@ mod tests {
         assert!(o.initial.f > 7.0 && o.iterations >= 1, "{:?}", o.history);
         let x = &o.best.kappa;
         assert!(x[0] + x[1] <= 1.0 && x[0] >= 0.5, "{x:?}");
+    }
+
+    /// `f = max(0, x - 1)` from `x = 9`, with a start weight that makes the first steps
+    /// short: the model is exact, so every full step makes the progress it predicts.
+    fn far_ramp() -> (Toy, Options) {
+        let options = Options {
+            delta: 100.0,
+            ..Options::default()
+        };
+        (Toy::new(vec![affine(&[1.0], -1.0, false)]), options)
+    }
+
+    #[test]
+    fn a_trusted_model_lengthens_the_steps_ten_times_faster() {
+        let (toy, halve) = far_ramp();
+        let plain = solve_toy(&toy, &[9.0], &halve, false);
+        let ratio = Options {
+            trust: Trust::Ratio,
+            ..halve.clone()
+        };
+        let (toy, _) = far_ramp();
+        let fast = solve_toy(&toy, &[9.0], &ratio, false);
+        // Both land on x = 1 (up to rounding, where the step vanishes).
+        assert!(
+            plain.best.f < 1e-9 && fast.best.f < 1e-9,
+            "{} {}",
+            plain.best.f,
+            fast.best.f
+        );
+        assert_eq!(plain.history[1].delta, 50.0);
+        assert_eq!(fast.history[1].delta, 10.0);
+        assert!(
+            fast.iterations + 3 <= plain.iterations,
+            "{} against {} iterations",
+            fast.iterations,
+            plain.iterations
+        );
+        // The simulations to a violation: the first row at or below it.
+        let reached = fast.history.iter().find(|r| r.max_violation <= 1e-9).unwrap();
+        assert_eq!(
+            fast.simulations_to(1e-9),
+            Some((reached.iteration, reached.simulations))
+        );
+        assert_eq!(fast.simulations_to(100.0), Some((0, fast.history[0].simulations)));
+        assert_eq!(fast.simulations_to(-1.0), None);
+    }
+
+    #[test]
+    fn the_first_step_is_about_as_long_as_initial_step_asks_at_no_simulation() {
+        let (toy, options) = far_ramp();
+        let plain = solve_toy(&toy, &[9.0], &options, false);
+        let scaled = Options {
+            initial_step: Some(0.5),
+            ..options.clone()
+        };
+        let (toy, _) = far_ramp();
+        let long = solve_toy(&toy, &[9.0], &scaled, false);
+        assert!(plain.history[1].step_norm < 0.02, "{:?}", plain.history[1]);
+        // 0.5 (1 + 9) = 5: the weight is lowered until the step is at least half of it.
+        let first = long.history[1].step_norm;
+        assert!((2.5..=5.0 + 1e-9).contains(&first), "first step {first}");
+        assert!(long.iterations < plain.iterations);
+        // Only tangent programs were solved to choose the weight.
+        assert_eq!(long.history[1].simulations, plain.history[1].simulations);
     }
 
     /// `min (x - c0)^2 + (y - c1)^2` subject to `x + y <= 1`.

@@ -65,6 +65,16 @@ pub struct Outcome<P> {
     pub timing: Timing,
 }
 
+impl<P> Outcome<P> {
+    /// The first row of the history whose maximum violation is at most `target`: its
+    /// iteration and the simulations spent up to it.
+    pub fn simulations_to(&self, target: f64) -> Option<(usize, usize)> {
+        (self.history.iter())
+            .find(|r| r.max_violation <= target)
+            .map(|r| (r.iteration, r.simulations))
+    }
+}
+
 /// The state the iteration continues from: the start of a run, or a checkpoint.
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Checkpoint {
