@@ -120,9 +120,9 @@ impl SweepRun<'_> {
         Ok(derive(self.base, &Derived::Cell(*cell))?)
     }
 
-    /// Every design of every cell in parallel (on the current rayon pool), then each
-    /// cell's best one checked again. `done` sees each design as it ends, with its cell
-    /// index and start.
+    /// Every design of every cell in parallel (on the backend's threads: the current rayon
+    /// pool, or one per MPI rank), then each cell's best one checked again. `done` sees
+    /// each design as it ends, with its cell index and start.
     pub fn run(
         &self,
         done: impl Fn(usize, usize, &Result<Run, DriverError>) + Sync,

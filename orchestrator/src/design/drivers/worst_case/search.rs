@@ -6,9 +6,9 @@
 //!    faults), and hit-and-run points of the set;
 //! 2. one simulation of each (in parallel), the objective `Gamma` and the limits;
 //! 3. local maximizations (whole runs of Algorithm 1 on the search problem, on the
-//!    backend: [`Backend::optimize`]) from the candidates
-//!    that are the best of their neighbourhood (one per ridge the samples see), the best
-//!    first, then from the best of the others;
+//!    backend: [`Backend::optimize`]) from the candidates that are the best of their
+//!    neighbourhood (one per ridge the samples see), the best first, then from the best
+//!    of the others;
 //! 4. the largest value found, with its evidence: how many local searches ran and how many
 //!    ended within 0.1% of it.
 

@@ -10,9 +10,9 @@
 //! Each rank opens the problem and the FMU itself ([`serve`]): the FMU is unpacked into
 //! the rank's own temporary folder, and the jobs run on the rank's own instance pool, or
 //! in isolated workers on the rank's node if the run is `--isolated`. A rank keeps one
-//! problem open and opens another when a job of another problem comes (the problems of a
-//! run are few: its stages share one, a sweep's cells differ only in bounds no job reads,
-//! a worst-case search derives one per round).
+//! problem open and opens another when a task of another problem comes (a design's
+//! stages share one; each sweep cell and each worst-case search is one of its own, and
+//! its whole runs are long beside the opening). The FMU is unpacked once per rank.
 //!
 //! Messages are postcard-encoded bytes: an [`Order`] from rank 0, a [`Reply`] back. MPI
 //! itself is called from one thread only on every rank, its main thread (`Funneled`).
