@@ -36,9 +36,9 @@ fn timeless(mut r: Value) -> Value {
     r
 }
 
-/// `history.csv` without its time column.
-fn history(dir: &Path) -> Vec<String> {
-    std::fs::read_to_string(dir.join("history.csv"))
+/// A history file (`history.csv`, a sweep's `start-K.csv`) without its time column.
+fn timeless_rows(path: &Path) -> Vec<String> {
+    std::fs::read_to_string(path)
         .unwrap()
         .lines()
         .map(|l| l.rsplit_once(',').map_or(l, |(head, _)| head).to_owned())
@@ -53,7 +53,7 @@ fn a_design_on_any_number_of_ranks_is_the_design_of_one_process() {
     fmusyn_ok(dir.path(), &["design", p, "--out", "one", "--quiet"]);
     let one = json(&dir.path().join("one/result.json"));
     assert!(
-        history(&dir.path().join("one")).len() > 5,
+        timeless_rows(&dir.path().join("one/history.csv")).len() > 5,
         "a run of a few iterations"
     );
     // Each rank may also run the FMU in isolated workers of its own.
@@ -70,8 +70,8 @@ fn a_design_on_any_number_of_ranks_is_the_design_of_one_process() {
         assert_eq!(r["design"], one["design"], "{ranks} ranks: another design");
         assert_eq!(timeless(r), timeless(one.clone()), "{ranks} ranks");
         assert_eq!(
-            history(&dir.path().join(&out)),
-            history(&dir.path().join("one")),
+            timeless_rows(&dir.path().join(&out).join("history.csv")),
+            timeless_rows(&dir.path().join("one/history.csv")),
             "{ranks} ranks"
         );
     }
@@ -104,12 +104,7 @@ fn a_sweep_on_ranks_is_the_sweep_of_one_process() {
             let start = |out: &str| timeless(json(&dir.path().join(out).join(cell).join(file)));
             assert_eq!(start("ranks"), start("one"), "{cell}/{file}");
         }
-        let csv = |out: &str| {
-            let text = std::fs::read_to_string(dir.path().join(out).join(cell).join("start-0.csv")).unwrap();
-            text.lines()
-                .map(|l| l.rsplit_once(',').map_or(l, |(head, _)| head).to_owned())
-                .collect::<Vec<_>>()
-        };
+        let csv = |out: &str| timeless_rows(&dir.path().join(out).join(cell).join("start-0.csv"));
         assert_eq!(csv("ranks"), csv("one"), "{cell}/start-0.csv");
     }
 }

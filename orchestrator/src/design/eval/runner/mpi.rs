@@ -176,14 +176,14 @@ impl Pool {
         linear: bool,
         stop: &AtomicBool,
     ) -> Result<Optimized, SolverError<EvalError>> {
-        let lost = |what| SolverError::Function(lost(what));
+        let gone = |what| SolverError::Function(lost(what));
         let task = Task::Optimize {
             start: start.to_vec(),
             linear,
         };
         let (batch, answers) = Batch::new(self.runner(problem).context, vec![task]);
         if self.to_dispatcher.send(Message::Batch(batch.clone())).is_err() {
-            return Err(lost("a design"));
+            return Err(gone("a design"));
         }
         loop {
             match answers.recv_timeout(Duration::from_millis(20)) {
@@ -198,7 +198,7 @@ impl Pool {
                         batch.interrupted.store(true, Ordering::Relaxed);
                     }
                 }
-                Err(RecvTimeoutError::Disconnected) => return Err(lost("a design")),
+                Err(RecvTimeoutError::Disconnected) => return Err(gone("a design")),
             }
         }
     }
@@ -298,10 +298,9 @@ struct RankState {
 impl RankState {
     /// Whether the rank runs Algorithm 1 for a batch that is to end, and does not know.
     fn to_interrupt(&self) -> bool {
-        !self.interrupted
-            && self.running.as_ref().is_some_and(|(batch, i)| {
-                matches!(batch.tasks[*i], Task::Optimize { .. }) && batch.interrupted.load(Ordering::Relaxed)
-            })
+        let ending =
+            (self.running.as_ref()).is_some_and(|(batch, _)| batch.interrupted.load(Ordering::Relaxed));
+        !self.interrupted && self.optimizing() && ending
     }
 
     /// Whether the rank runs Algorithm 1.
