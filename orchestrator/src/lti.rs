@@ -16,7 +16,7 @@ use std::sync::{Arc, Mutex};
 /// Steps that differ by less than 1e-12 s share a discretization: communication points
 /// `t0 + k h` give steps that differ from `h` in the last bits, and the discretizations of
 /// such steps agree to rounding.
-fn step_key(h: f64) -> u64 {
+pub(crate) fn step_key(h: f64) -> u64 {
     (h * 1e12).round() as u64
 }
 
@@ -87,7 +87,8 @@ impl LtiModel {
         &self.lin
     }
 
-    fn discretized(&self, h: f64) -> Discrete {
+    /// `(Ad, Bd)` over a step of `h`, computed once per step size and shared.
+    pub(crate) fn discretized(&self, h: f64) -> Discrete {
         let mut cache = self.cache.lock().unwrap_or_else(|e| e.into_inner());
         cache
             .entry(step_key(h))

@@ -417,7 +417,7 @@ fn run_into<P: Stepper>(
 }
 
 /// How many communication steps make the controller's sample period (1 without one).
-fn sample_every(c: &Controller, grid: &[f64], fmu: &str) -> Result<usize, FmuError> {
+pub(crate) fn sample_every(c: &Controller, grid: &[f64], fmu: &str) -> Result<usize, FmuError> {
     let (Some(period), [t0, t1, ..]) = (c.sample_period, grid) else {
         return Ok(1);
     };

@@ -3,8 +3,8 @@
 //! reference, determinism across thread counts, and resuming a checkpointed run.
 
 use fmusyn_tests::{
-    LAG_PI_PROBLEM as PI, fmusyn, fmusyn_ok as ok, json, lag_fmu, launcher_energy_problem, launcher_problem,
-    workspace,
+    LAG_PI_PROBLEM as PI, bundled_problem_text, c_fmu, fmusyn, fmusyn_ok as ok, json, lag_fmu,
+    launcher_energy_problem, launcher_problem, workspace,
 };
 use orchestrator::design::{Evaluator, Problem, SignalRef};
 use orchestrator::fmu::Fmu;
@@ -440,6 +440,183 @@ fn richardson_check(path: &Path) -> f64 {
     worst
 }
 
+/// A second-order state-space controller sampled every other step on the linearized
+/// Model Exchange lag, whose time constant is designed too: an envelope on `y`, one on
+/// `rate(u)` and the control energy as the objective.
+const LINEAR_LOOP: &str = r#"
+[plant]
+fmu = "Lag.fmu"
+start_values = { tau = 0.5 }
+design = { tau = [0.1, 10.0] }
+
+[controller]
+controls = ["u"]
+regulated = ["y"]
+measured = ["y"]
+ak = [[-0.5, 0.2], [0.1, -1.0]]
+bk = [[1.0, -0.3], [0.2, 0.5]]
+ck = [[0.8, -0.4]]
+dk = [[0.3, -0.2]]
+sample_period = 0.02
+
+[[scenario]]
+name = "step"
+stop_time = 3.0
+step = 0.01
+references = { y = { kind = "step", amplitude = 1.0 } }
+
+[[scenario.envelope]]
+signal = "y"
+upper = [[0.0, 1.05]]
+lower = [[1.0, 0.9]]
+
+[[scenario.envelope]]
+signal = "rate(u)"
+upper = [[0.0, 50.0]]
+lower = [[0.0, -50.0]]
+
+[objective]
+scenario = "step"
+signal = "u"
+kind = "integral_square"
+
+[options]
+stages = ["linear"]
+"#;
+
+/// The largest relative error of the exact gain sensitivities of a problem's
+/// linearized scenarios against Richardson-extrapolated central differences of
+/// simulations on the same linearization, over `signals` and the gains `gains`.
+fn exact_against_richardson(path: &Path, signals: &[(usize, &str, bool)], gains: &[&str]) -> f64 {
+    let problem = Problem::load(path).unwrap();
+    let fmu = Fmu::open(&problem.fmu).unwrap();
+    let ev = Evaluator::linear(&problem, &fmu).unwrap();
+    let kappa = problem.space.get(&problem.controller);
+    let sens = ev.sensitivities(&kappa).unwrap();
+    let names = problem.space.names();
+    let mut worst = 0.0f64;
+    for &(s, signal, rate) in signals {
+        assert!(sens.exact[s].is_some(), "scenario {s} has exact sensitivities");
+        let sig = SignalRef {
+            column: signal.into(),
+            rate,
+        };
+        for name in gains {
+            let j = names.iter().position(|n| n == name).unwrap();
+            assert!(sens.perturbed[s][j].is_empty(), "{name}: no perturbed simulation");
+            let exact = sens.derivative(s, &sig, j).unwrap();
+            let values = |k: &[f64]| -> Vec<f64> {
+                let t = ev.simulate(s, k).unwrap();
+                let z: Vec<f64> = t.column(t.index(signal).unwrap()).collect();
+                match rate {
+                    false => z,
+                    true => (0..z.len() - 1)
+                        .map(|i| (z[i + 1] - z[i]) / (t.time[i + 1] - t.time[i]))
+                        .collect(),
+                }
+            };
+            let central = |h: f64| -> Vec<f64> {
+                let (mut kp, mut km) = (kappa.clone(), kappa.clone());
+                kp[j] += h;
+                km[j] -= h;
+                let (zp, zm) = (values(&kp), values(&km));
+                zp.iter().zip(&zm).map(|(p, m)| (p - m) / (2.0 * h)).collect()
+            };
+            let h = 1e-3 * kappa[j].abs().max(1.0);
+            let (d1, d2) = (central(h), central(h / 2.0));
+            let reference: Vec<f64> = d1.iter().zip(&d2).map(|(a, b)| (4.0 * b - a) / 3.0).collect();
+            assert_eq!(exact.len(), reference.len());
+            let largest = |v: &[f64]| v.iter().map(|v| v.abs()).fold(0.0, f64::max);
+            let scale = largest(&reference);
+            let err = largest(
+                &exact
+                    .iter()
+                    .zip(&reference)
+                    .map(|(a, b)| a - b)
+                    .collect::<Vec<_>>(),
+            );
+            // The reference's rounding: up to an epsilon of the signal per step, over the
+            // steps, divided by h (about 7e-11 of the signal here). Richardson's O(h^4)
+            // truncation stays near 1e-11 of the largest sensitivity. A wrong term in the
+            // recursion (a missing feedthrough, a sample off by one) is of order 1.
+            let noise = exact.len() as f64 * f64::EPSILON * largest(&values(&kappa)) / h;
+            if scale > 1e6 * noise {
+                worst = worst.max(err / scale);
+            }
+            assert!(
+                err < 1e-7 * scale + noise,
+                "d {signal} / d {name}: error {err:e} against a largest sensitivity of {scale:e}"
+            );
+        }
+    }
+    worst
+}
+
+#[test]
+fn exact_gain_sensitivities_of_a_sampled_state_space_loop_match_differences() {
+    let (dir, _) = c_fmu("lag_me", "Lag.fmu", &[]);
+    let path = dir.path().join("linear.toml");
+    std::fs::write(&path, LINEAR_LOOP).unwrap();
+    let gains = [
+        "ak[1,2]", "ak[2,1]", "bk[1,1]", "bk[2,2]", "ck[1,1]", "ck[1,2]", "dk[1,1]", "dk[1,2]",
+    ];
+    let worst = exact_against_richardson(&path, &[(0, "y", false), (0, "u", false), (0, "u", true)], &gains);
+    eprintln!("largest relative error of the exact sensitivities: {worst:e}");
+    // The designed time constant changes the linearization: it keeps finite differences,
+    // and the objective's gradient uses both kinds.
+    let problem = Problem::load(&path).unwrap();
+    let fmu = Fmu::open(&problem.fmu).unwrap();
+    let ev = Evaluator::linear(&problem, &fmu).unwrap();
+    let kappa = problem.space.get(&problem.controller);
+    let sens = ev.sensitivities(&kappa).unwrap();
+    let tau = problem.space.names().iter().position(|n| *n == "tau").unwrap();
+    assert_eq!(sens.perturbed[0][tau].len(), 1, "tau is differenced");
+    let objective = problem.objective.as_ref().unwrap();
+    for j in 0..kappa.len() {
+        let d = sens.objective_derivative(0, j, objective).unwrap();
+        let energy = |k: &[f64]| {
+            let t = ev.simulate(0, k).unwrap();
+            let u: Vec<f64> = t.column(t.index("u").unwrap()).collect();
+            (0..u.len() - 1)
+                .map(|i| 0.5 * (t.time[i + 1] - t.time[i]) * (u[i] * u[i] + u[i + 1] * u[i + 1]))
+                .sum::<f64>()
+        };
+        let h = 1e-4 * kappa[j].abs().max(1.0);
+        let (mut kp, mut km) = (kappa.clone(), kappa.clone());
+        kp[j] += h;
+        km[j] -= h;
+        let central = (energy(&kp) - energy(&km)) / (2.0 * h);
+        assert!(
+            (d - central).abs() <= 1e-5 * central.abs().max(1e-3),
+            "{}: {d} against {central}",
+            problem.space.names()[j]
+        );
+    }
+}
+
+#[test]
+fn exact_gain_sensitivities_of_the_f16_modes_match_differences() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("design.toml");
+    std::fs::write(
+        &path,
+        bundled_problem_text("models/f16/problems/design.toml", "F16"),
+    )
+    .unwrap();
+    // Nominal roll, a failed right stabilator's alpha step, the impaired beta step.
+    let signals = [
+        (0, "mu_dot", false),
+        (0, "dbeta", false),
+        (4, "dalpha", false),
+        (17, "dbeta", false),
+    ];
+    let gains = [
+        "ki[1,2]", "ki[3,1]", "ki[5,3]", "kx[1,3]", "kx[3,5]", "kx[4,2]", "kx[5,6]",
+    ];
+    let worst = exact_against_richardson(&path, &signals, &gains);
+    eprintln!("largest relative error of the exact sensitivities: {worst:e}");
+}
+
 #[test]
 fn sensitivities_are_bit_identical_serial_and_parallel() {
     let dir = tempfile::tempdir().unwrap();
@@ -452,8 +629,7 @@ fn sensitivities_are_bit_identical_serial_and_parallel() {
             .num_threads(threads)
             .build()
             .unwrap();
-        let s = pool.install(|| ev.sensitivities(&kappa)).unwrap();
-        (s.nominal, s.perturbed)
+        pool.install(|| ev.sensitivities(&kappa)).unwrap()
     };
     assert_eq!(run(1), run(2));
 }

@@ -8,7 +8,7 @@
 //! the FMU has no continuous states. Time 0 is the start of the maneuver.
 
 use fmusyn_export::{Model, ModelInfo, ModelTable, TableBuilder, Variable, export_fmu};
-use spacecraft::{Data, Section, Slew, Structure, degradation, solve, spline, state_at};
+use spacecraft::{Data, Section, Slew, SlewStates, Structure, degradation, solve, spline};
 use std::collections::HashMap;
 use std::f64::consts::FRAC_PI_2;
 use std::sync::{Mutex, OnceLock};
@@ -108,6 +108,8 @@ const OUTPUT_VR: usize = SCALAR_VR + SCALARS.len();
 pub struct Spacecraft {
     faulty: Structure,
     slew: Slew,
+    /// The faulty structure's states at the slew's breakpoints.
+    states: SlewStates,
     theta: f64,
     torque: f64,
     /// The time-independent outputs, from `maneuver_time` on.
@@ -127,7 +129,7 @@ impl Spacecraft {
     /// Hub attitude (rad, from the start) and rate at time `t` (s from the start).
     fn attitude(&self, t: f64) -> (f64, f64) {
         let tau = t - self.slew.half_time;
-        let state = state_at(&self.faulty, &self.slew, self.theta, self.torque, tau);
+        let state = self.states.at(&self.faulty, tau);
         let (theta, rate) = state.attitude(&self.faulty);
         (theta + 0.5 * self.theta, rate)
     }
@@ -292,6 +294,7 @@ impl Model for Spacecraft {
             slew.switches.len() as f64,
         ];
         Ok(Spacecraft {
+            states: SlewStates::new(&faulty, &slew, theta, torque),
             faulty,
             slew,
             theta,

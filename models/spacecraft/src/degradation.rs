@@ -43,25 +43,59 @@ impl EndState {
     }
 }
 
+/// The states of a slew at its breakpoints (the torque's sign changes), from rest at
+/// `x1 = -theta/2` at `-T` through the bang-bang torque of `slew` (amplitude `torque`),
+/// so that the state at any time costs one exact advance from the breakpoint before it.
+#[derive(Clone, Debug)]
+pub struct SlewStates {
+    breakpoints: Vec<f64>,
+    /// The torque over `[breakpoints[i], breakpoints[i + 1])`.
+    torques: Vec<f64>,
+    /// The state at each breakpoint.
+    states: Vec<EndState>,
+}
+
+impl SlewStates {
+    /// The states of `slew` on `structure`.
+    pub fn new(structure: &Structure, slew: &Slew, theta: f64, torque: f64) -> Self {
+        let breakpoints = slew.breakpoints();
+        let torques: Vec<f64> = (breakpoints.windows(2))
+            .map(|pair| torque * slew.sign(0.5 * (pair[0] + pair[1])))
+            .collect();
+        let mut x = EndState {
+            x1: -0.5 * theta,
+            x2: 0.0,
+            modes: vec![(0.0, 0.0); structure.frequencies.len()],
+        };
+        let mut states = vec![x.clone()];
+        for (pair, &u) in breakpoints.windows(2).zip(&torques) {
+            x.advance(structure, u, pair[1] - pair[0]);
+            states.push(x.clone());
+        }
+        SlewStates {
+            breakpoints,
+            torques,
+            states,
+        }
+    }
+
+    /// The state at `tau` seconds from mid-maneuver (free motion after `T`), exactly.
+    pub fn at(&self, structure: &Structure, tau: f64) -> EndState {
+        let b = &self.breakpoints;
+        let (mut x, u, dt) = match (0..self.torques.len()).find(|&i| tau <= b[i + 1]) {
+            Some(i) => (self.states[i].clone(), self.torques[i], (tau - b[i]).max(0.0)),
+            None => (self.states[b.len() - 1].clone(), 0.0, tau - b[b.len() - 1]),
+        };
+        x.advance(structure, u, dt);
+        x
+    }
+}
+
 /// The state at `tau` seconds from mid-maneuver, from rest at `x1 = -theta/2` at `-T`,
 /// through the bang-bang torque of `slew` (amplitude `torque`) on `structure` and free
 /// motion after `T`, exactly.
 pub fn state_at(structure: &Structure, slew: &Slew, theta: f64, torque: f64, tau: f64) -> EndState {
-    let mut x = EndState {
-        x1: -0.5 * theta,
-        x2: 0.0,
-        modes: vec![(0.0, 0.0); structure.frequencies.len()],
-    };
-    for pair in slew.breakpoints().windows(2) {
-        let u = torque * slew.sign(0.5 * (pair[0] + pair[1]));
-        if tau <= pair[1] {
-            x.advance(structure, u, (tau - pair[0]).max(0.0));
-            return x;
-        }
-        x.advance(structure, u, pair[1] - pair[0]);
-    }
-    x.advance(structure, 0.0, tau - slew.half_time);
-    x
+    SlewStates::new(structure, slew, theta, torque).at(structure, tau)
 }
 
 /// The state at the end of the maneuver (see [`state_at`]).

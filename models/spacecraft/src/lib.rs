@@ -11,7 +11,7 @@ mod slew;
 mod structure;
 mod time_optimal;
 
-pub use degradation::{EndState, attitude_error, degradation, end_state, state_at};
+pub use degradation::{EndState, SlewStates, attitude_error, degradation, end_state, state_at};
 pub use slew::{Slew, solutions};
 pub use structure::{Data, Section, Structure, spline};
 pub use time_optimal::solve;

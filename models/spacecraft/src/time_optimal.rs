@@ -22,6 +22,9 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::slew::{Slew, residual};
 
+/// Grid points between exact seeds of the rotated sines and cosines of `Switching::on_grid`.
+const RESEED: usize = 64;
+
 /// The switching function `h(tau) = tau - sum lambda_i sin(w_i tau)` of multipliers
 /// `lambda` (s) for the modes `freqs` (rad/s).
 struct Switching<'a> {
@@ -69,26 +72,62 @@ impl Switching<'_> {
         } else {
             1
         };
+        let ends = self.on_grid(half, cells);
+        let sign = |v: f64| if v < 0.0 { -1.0 } else { 1.0 };
+        // `sign_at` of a cell end: `h'` at 0, where `h` vanishes.
+        let end_sign = |c: usize| sign(if c == 0 { ends[0].1 } else { ends[c].0 });
         let mut zeros = Vec::new();
-        let bracket = |a: f64, b: f64, zeros: &mut Vec<f64>| {
-            if self.sign_at(a) != self.sign_at(b) {
-                zeros.push(root(|t| (self.h(t), self.dh(t)), a, b, self.sign_at(a)));
+        let bracket = |a: f64, sa: f64, b: f64, sb: f64, zeros: &mut Vec<f64>| {
+            if sa != sb {
+                zeros.push(root(|t| (self.h(t), self.dh(t)), a, b, sa));
             }
         };
         for c in 0..cells {
             let a = half * c as f64 / cells as f64;
             let b = half * (c + 1) as f64 / cells as f64;
-            let (da, db) = (self.dh(a), self.dh(b));
+            let (da, db) = (ends[c].1, ends[c + 1].1);
+            let (sa, sb) = (end_sign(c), end_sign(c + 1));
             if (da < 0.0) != (db < 0.0) {
                 let slope_sign = if da < 0.0 { -1.0 } else { 1.0 };
                 let m = root(|t| (self.dh(t), self.ddh(t)), a, b, slope_sign);
-                bracket(a, m, &mut zeros);
-                bracket(m, b, &mut zeros);
+                let sm = self.sign_at(m);
+                bracket(a, sa, m, sm, &mut zeros);
+                bracket(m, sm, b, sb, &mut zeros);
             } else {
-                bracket(a, b, &mut zeros);
+                bracket(a, sa, b, sb, &mut zeros);
             }
         }
         zeros
+    }
+
+    /// `h` and `h'` at the `cells + 1` points `half c / cells`. The sines and cosines
+    /// advance from point to point by the rotation of one cell, seeded exactly every
+    /// [`RESEED`] points, so they stay within a few hundred epsilon of `sin` and `cos`:
+    /// the grid only brackets the zeros by its signs, and [`root`] refines each zero on
+    /// `h` itself.
+    fn on_grid(&self, half: f64, cells: usize) -> Vec<(f64, f64)> {
+        let step = half / cells as f64;
+        let rotations: Vec<(f64, f64)> = self.freqs.iter().map(|w| (w * step).sin_cos()).collect();
+        let mut phases = vec![(0.0, 1.0); self.freqs.len()];
+        (0..=cells)
+            .map(|c| {
+                let t = half * c as f64 / cells as f64;
+                if c % RESEED == 0 {
+                    for (p, w) in phases.iter_mut().zip(self.freqs) {
+                        *p = (w * t).sin_cos();
+                    }
+                }
+                let (mut h, mut dh) = (t, 1.0);
+                for (&(sn, cs), (w, l)) in phases.iter().zip(self.terms()) {
+                    h -= l * sn;
+                    dh -= l * w * cs;
+                }
+                for (p, &(rs, rc)) in phases.iter_mut().zip(&rotations) {
+                    *p = (p.0 * rc + p.1 * rs, p.1 * rc - p.0 * rs);
+                }
+                (h, dh)
+            })
+            .collect()
     }
 
     /// `F = int_0^T |h|`, its gradient in `lambda` and its Hessian

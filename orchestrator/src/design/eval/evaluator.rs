@@ -4,6 +4,7 @@
 
 use super::envelope::{Violation, signal_values};
 use super::error::EvalError;
+use super::gain_sensitivity::LoopPlan;
 use super::lti_evaluate::{LtiCheck, LtiCurve, LtiValue, ParameterStep};
 use super::models::Models;
 use super::point::{Point, Sensitivities, objective_value};
@@ -13,7 +14,7 @@ use crate::design::solver::function::{DesignFunction, Piece};
 use crate::drive::Drive;
 use crate::fmu::Fmu;
 use crate::lti::LtiModel;
-use crate::simulate::run;
+use crate::simulate::{column_names, run, sample_every};
 use crate::trajectory::Trajectory;
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -369,16 +370,57 @@ impl<'a> Evaluator<'a> {
         base * x.abs().max(1.0)
     }
 
-    /// The responses at `kappa` and their finite-difference sensitivities: runs
-    /// `scenarios * (1 + q)` simulations (forward differences) or `scenarios * (1 + 2q)`
-    /// (central), in parallel, in a fixed job order.
+    /// The plan of exact gain sensitivities for scenario `s`, if it runs on a
+    /// linearization and every column it reads is one the linear loop carries.
+    fn loop_plan(&self, s: usize, kappa: &[f64]) -> Result<Option<LoopPlan>, EvalError> {
+        if !self.linear[s] {
+            return Ok(None);
+        }
+        let scenario = &self.problem.scenarios[s];
+        let c = &self.problem.controller;
+        let drive = Drive {
+            controller: Some((c, Vec::new())),
+            ..Drive::default()
+        };
+        let names = column_names(self.fmu.description(), &drive);
+        let mut wanted: Vec<&str> = scenario
+            .envelopes
+            .iter()
+            .map(|e| e.signal.column.as_str())
+            .collect();
+        if let Some(Objective::Response {
+            scenario: o, signal, ..
+        }) = &self.problem.objective
+            && *o == s
+        {
+            wanted.push(&signal.column);
+        }
+        let Some(wanted) = (wanted.iter())
+            .map(|w| names.iter().position(|n| n == w))
+            .collect::<Option<Vec<usize>>>()
+        else {
+            return Ok(None);
+        };
+        let model = self.model(&scenario.variant, kappa)?;
+        Ok(LoopPlan::new(model.linearization(), c, &names, &wanted))
+    }
+
+    /// The responses at `kappa` and their sensitivities: exact for the gains of a
+    /// scenario on a linearization ([`LoopPlan`]), and otherwise finite differences, one
+    /// simulation per variable and scenario (forward) or two (central), all in one batch
+    /// in a fixed job order.
     pub fn sensitivities(&self, kappa: &[f64]) -> Result<Sensitivities, EvalError> {
         let (ns, q) = (self.problem.scenarios.len(), kappa.len());
         let central = self.problem.options.central_differences;
         let signs: &[f64] = if central { &[1.0, -1.0] } else { &[1.0] };
+        let plans = (0..ns)
+            .map(|s| self.loop_plan(s, kappa))
+            .collect::<Result<Vec<_>, _>>()?;
+        let is_gain = |j: usize| !self.problem.space.vars[j].is_parameter();
+        let differenced = |s: usize, j: usize| plans[s].is_none() || !is_gain(j);
         let mut jobs: Vec<(usize, Vec<f64>)> = (0..ns).map(|s| (s, kappa.to_vec())).collect();
         for s in 0..ns {
-            for j in 0..q {
+            for j in (0..q).filter(|&j| differenced(s, j)) {
                 for &sign in signs {
                     let mut k = kappa.to_vec();
                     k[j] += sign * self.step(kappa[j]);
@@ -388,11 +430,39 @@ impl<'a> Evaluator<'a> {
         }
         let mut results = self.responses(jobs)?.into_iter();
         let nominal: Vec<Trajectory> = results.by_ref().take(ns).collect();
+        let perturbed = (0..ns)
+            .map(|s| {
+                (0..q)
+                    .map(|j| match differenced(s, j) {
+                        true => results.by_ref().take(signs.len()).collect(),
+                        false => Vec::new(),
+                    })
+                    .collect()
+            })
+            .collect();
+        let c = self.problem.controller_at(kappa);
+        let exact = (plans.par_iter().enumerate())
+            .map(|(s, plan)| {
+                let Some(plan) = plan else { return Ok(None) };
+                let scenario = &self.problem.scenarios[s];
+                let model = self.model(&scenario.variant, kappa)?;
+                let every = sample_every(&c, &nominal[s].time, &self.fmu.path().display().to_string())
+                    .map_err(|e| EvalError::Job(format!("scenario '{}' (linear): {e}", scenario.name)))?;
+                Ok(Some(plan.run(
+                    &model,
+                    &c,
+                    &self.problem.space,
+                    &nominal[s],
+                    every,
+                )))
+            })
+            .collect::<Result<Vec<_>, EvalError>>()?;
         Ok(Sensitivities {
             steps: kappa.iter().map(|&k| self.step(k)).collect(),
             central,
             nominal,
-            perturbed: results.collect(),
+            perturbed,
+            exact,
         })
     }
 
@@ -425,7 +495,7 @@ impl<'a> Evaluator<'a> {
             Some(obj @ Objective::Response { scenario, .. }) => Some(
                 (0..kappa.len())
                     .map(|j| {
-                        let d = sens.derivative_of(*scenario, j, |t| objective_value(obj, t))?;
+                        let d = sens.objective_derivative(*scenario, j, obj)?;
                         Ok(d / self.problem.objective_scale)
                     })
                     .collect::<Result<Vec<_>, EvalError>>()?,

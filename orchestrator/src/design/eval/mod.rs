@@ -14,10 +14,14 @@
 //! measured error (against Richardson-extrapolated central differences, on the launcher)
 //! is smallest, about 3e-7 of the sensitivity. Every simulation is independent and
 //! deterministic, so serial and parallel runs give the same bits.
+//!
+//! A scenario on a linearization has exact gain sensitivities instead
+//! ([`gain_sensitivity`]); only designed FMU parameters are differenced there.
 
 pub mod envelope;
 mod error;
 mod evaluator;
+pub mod gain_sensitivity;
 pub mod interconnect;
 pub mod lti_evaluate;
 mod models;

@@ -68,11 +68,78 @@ pub struct Tangent {
     pub multipliers: Vec<f64>,
 }
 
+/// The first working set of a tangent program with many rows: its highest
+/// `max(FIRST_ROWS, FIRST_ROWS_PER_VARIABLE * (q + 1))` rows; a program with no more rows
+/// is solved whole.
+const FIRST_ROWS: usize = 64;
+/// See [`FIRST_ROWS`].
+const FIRST_ROWS_PER_VARIABLE: usize = 2;
+
+/// A left-out row holds at the step when it is at most this far (relative) above `t`.
+const ROW_TOLERANCE: f64 = 1e-10;
+
 /// Solves the tangent program `min t + h^T (delta I + B) h / 2` over the rows; `metric`
 /// is `B` (row-major `q x q`, symmetric positive semidefinite; empty for none),
 /// `lower`/`upper` bound `h` (may be infinite) and `constraints` are the rows and budgets
 /// of the feasible set as constraints on `h` (see [`StepConstraints`]).
+///
+/// Most of the many rows of an envelope-heavy problem lie far below the model's maximum
+/// and are inactive at the step; their constraints only cost factorization time. So a
+/// large program is solved over a working set, the highest rows first; every row left out
+/// is then checked at the step, those above `t` join the set and the program is solved
+/// again. The program over a working set is a relaxation, so the step it ends with, once
+/// every row holds, is the step of the whole program (its left-out rows have zero
+/// multipliers). A program with few rows is solved whole, at once.
 pub fn solve(
+    rows: &[Row],
+    delta: f64,
+    metric: &[f64],
+    lower: &[f64],
+    upper: &[f64],
+    constraints: &StepConstraints,
+) -> Result<Tangent, NoStep> {
+    let first = FIRST_ROWS.max(FIRST_ROWS_PER_VARIABLE * (lower.len() + 1));
+    if rows.len() <= first {
+        return solve_rows(rows, delta, metric, lower, upper, constraints);
+    }
+    let mut order: Vec<usize> = (0..rows.len()).collect();
+    order.sort_by(|&i, &j| rows[j].c.total_cmp(&rows[i].c).then(i.cmp(&j)));
+    let mut kept = vec![false; rows.len()];
+    for &i in &order[..first] {
+        kept[i] = true;
+    }
+    loop {
+        let set: Vec<usize> = (0..rows.len()).filter(|&i| kept[i]).collect();
+        let sub: Vec<Row> = set.iter().map(|&i| rows[i].clone()).collect();
+        let solved = solve_rows(&sub, delta, metric, lower, upper, constraints)?;
+        let t = solved.model;
+        let above = |r: &Row| {
+            let value = r.c + r.grad.iter().zip(&solved.h).map(|(a, b)| a * b).sum::<f64>();
+            value > t + ROW_TOLERANCE * (1.0 + t.abs())
+        };
+        let mut grown = false;
+        for (i, r) in rows.iter().enumerate() {
+            if !kept[i] && above(r) {
+                kept[i] = true;
+                grown = true;
+            }
+        }
+        if !grown {
+            let mut multipliers = vec![0.0; rows.len()];
+            for (&i, &m) in set.iter().zip(&solved.multipliers) {
+                multipliers[i] = m;
+            }
+            return Ok(Tangent {
+                model: model_value(rows, &solved.h),
+                multipliers,
+                h: solved.h,
+            });
+        }
+    }
+}
+
+/// The tangent program over all of `rows` (see [`solve`]).
+fn solve_rows(
     rows: &[Row],
     delta: f64,
     metric: &[f64],
@@ -290,5 +357,48 @@ mod tests {
         // Feasible: g+ = 0.
         let r = model_rows(&pieces, 0.3, Some(-0.1), 1.0, 1, false);
         assert_eq!(r[2].c, 0.2);
+    }
+
+    /// Rows whose constant is low but whose gradient is steep: the first working set
+    /// (the highest constants) misses the rows active at the step, which then join it.
+    #[test]
+    fn a_working_set_ends_at_the_step_of_the_whole_program() {
+        let q = 4;
+        let rows: Vec<Row> = (0..400)
+            .map(|i| {
+                let x = i as f64;
+                if i % 100 == 99 {
+                    Row {
+                        c: -0.5,
+                        grad: vec![10.0, 3.0, -2.0, 1.0],
+                    }
+                } else {
+                    Row {
+                        c: -1e-3 * x,
+                        grad: (0..q)
+                            .map(|j| -1.0 + 0.3 * ((x + 1.0) * (j as f64 + 0.5)).sin())
+                            .collect(),
+                    }
+                }
+            })
+            .collect();
+        let (lower, upper) = ([-1.0; 4], [1.0; 4]);
+        let none = StepConstraints::default();
+        let whole = solve_rows(&rows, 0.1, &[], &lower, &upper, &none).unwrap();
+        let set = solve(&rows, 0.1, &[], &lower, &upper, &none).unwrap();
+        let first = FIRST_ROWS.max(FIRST_ROWS_PER_VARIABLE * (q + 1));
+        let mut highest: Vec<usize> = (0..rows.len()).collect();
+        highest.sort_by(|&i, &j| rows[j].c.total_cmp(&rows[i].c));
+        let active: Vec<usize> = (0..rows.len()).filter(|&i| whole.multipliers[i] > 1e-6).collect();
+        assert!(
+            active.iter().any(|i| !highest[..first].contains(i)),
+            "an active row is outside the first working set: {active:?}"
+        );
+        for (a, b) in set.h.iter().zip(&whole.h) {
+            assert!((a - b).abs() < 1e-7, "{:?} against {:?}", set.h, whole.h);
+        }
+        assert!((set.model - whole.model).abs() < 1e-9);
+        assert_eq!(set.multipliers.len(), rows.len());
+        assert!((set.multipliers.iter().sum::<f64>() - 1.0).abs() < 1e-8);
     }
 }
