@@ -1,6 +1,8 @@
 //! Linearization of any FMU with a Model Exchange interface at its initial (or a given)
-//! operating point, by central differences of `fmi2GetDerivatives` and `fmi2GetReal`,
-//! over the Real states, Real inputs and Real outputs (other types are left out).
+//! operating point, over the Real states, Real inputs and Real outputs (other types are
+//! left out): exact, column by column from `fmi2GetDirectionalDerivative`, when the FMU
+//! declares `providesDirectionalDerivative`, and otherwise by central differences of
+//! `fmi2GetDerivatives` and `fmi2GetReal`.
 //!
 //! The perturbation of state or input `v` is `h = eps^(1/3) * max(1, |v|)` (about
 //! `6e-6` for unit values), the step that balances the `O(h^2)` truncation error of
@@ -65,9 +67,38 @@ impl Evaluator {
     }
 }
 
+/// How the Jacobians are formed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Jacobians {
+    /// `fmi2GetDirectionalDerivative`, one state or input direction at a time.
+    Directional,
+    /// Central differences of the derivatives and outputs.
+    CentralDifferences,
+}
+
+impl Jacobians {
+    /// Directional derivatives where the FMU's Model Exchange interface provides them,
+    /// else central differences.
+    pub fn best(md: &ModelDescription) -> Self {
+        match md
+            .model_exchange
+            .as_ref()
+            .is_some_and(|me| me.flag("providesDirectionalDerivative"))
+        {
+            true => Jacobians::Directional,
+            false => Jacobians::CentralDifferences,
+        }
+    }
+}
+
 /// Linearizes `fmu` at the operating point reached by initializing it with `setup`'s
-/// start values.
+/// start values, with the best Jacobians it offers ([`Jacobians::best`]).
 pub fn linearize(fmu: &Fmu, setup: &Setup) -> Result<Linearization, FmuError> {
+    linearize_with(fmu, setup, Jacobians::best(fmu.description()))
+}
+
+/// [`linearize`] with the Jacobians formed by `jacobians`.
+pub fn linearize_with(fmu: &Fmu, setup: &Setup, jacobians: Jacobians) -> Result<Linearization, FmuError> {
     let md = fmu.description();
     let label = fmu.path().display().to_string();
     let states = state_names(md).map_err(|reason| FmuError::Variable {
@@ -101,27 +132,53 @@ pub fn linearize(fmu: &Fmu, setup: &Setup) -> Result<Linearization, FmuError> {
     let (nx, nu, ny) = (states.len(), inputs.len(), outputs.len());
     let (mut a, mut b) = (DMatrix::zeros(nx, nx), DMatrix::zeros(nx, nu));
     let (mut c, mut d) = (DMatrix::zeros(ny, nx), DMatrix::zeros(ny, nu));
-    let step = |v: f64| f64::EPSILON.cbrt() * v.abs().max(1.0);
-    for j in 0..nx + nu {
-        let (mut xp, mut xm, mut up, mut um) = (x0.clone(), x0.clone(), u0.clone(), u0.clone());
-        let h = if j < nx { step(x0[j]) } else { step(u0[j - nx]) };
-        if j < nx {
-            xp[j] += h;
-            xm[j] -= h;
-        } else {
-            up[j - nx] += h;
-            um[j - nx] -= h;
+    if jacobians == Jacobians::Directional {
+        // At the operating point (the last evaluation), every derivative and output along
+        // each state and input direction in turn.
+        let state_vrs = real_vrs(md, &label, &states)?;
+        let der_vrs: Vec<u32> = md
+            .derivatives
+            .iter()
+            .map(|&i| md.variables[i].value_reference)
+            .collect();
+        let unknowns: Vec<u32> = der_vrs.iter().chain(&ev.out_vrs).copied().collect();
+        let knowns: Vec<u32> = state_vrs.iter().chain(&ev.in_vrs).copied().collect();
+        let mut column = vec![0.0; unknowns.len()];
+        for (j, &known) in knowns.iter().enumerate() {
+            ev.inst
+                .get_directional_derivative(&unknowns, &[known], &[1.0], &mut column)?;
+            let (df, dy) = column.split_at(nx);
+            if j < nx {
+                a.set_column(j, &DVector::from_column_slice(df));
+                c.set_column(j, &DVector::from_column_slice(dy));
+            } else {
+                b.set_column(j - nx, &DVector::from_column_slice(df));
+                d.set_column(j - nx, &DVector::from_column_slice(dy));
+            }
         }
-        let (fp, yp) = ev.eval(&xp, &up)?;
-        let (fm, ym) = ev.eval(&xm, &um)?;
-        let df = (fp - fm) / (2.0 * h);
-        let dy = (yp - ym) / (2.0 * h);
-        if j < nx {
-            a.set_column(j, &df);
-            c.set_column(j, &dy);
-        } else {
-            b.set_column(j - nx, &df);
-            d.set_column(j - nx, &dy);
+    } else {
+        let step = |v: f64| f64::EPSILON.cbrt() * v.abs().max(1.0);
+        for j in 0..nx + nu {
+            let (mut xp, mut xm, mut up, mut um) = (x0.clone(), x0.clone(), u0.clone(), u0.clone());
+            let h = if j < nx { step(x0[j]) } else { step(u0[j - nx]) };
+            if j < nx {
+                xp[j] += h;
+                xm[j] -= h;
+            } else {
+                up[j - nx] += h;
+                um[j - nx] -= h;
+            }
+            let (fp, yp) = ev.eval(&xp, &up)?;
+            let (fm, ym) = ev.eval(&xm, &um)?;
+            let df = (fp - fm) / (2.0 * h);
+            let dy = (yp - ym) / (2.0 * h);
+            if j < nx {
+                a.set_column(j, &df);
+                c.set_column(j, &dy);
+            } else {
+                b.set_column(j - nx, &df);
+                d.set_column(j - nx, &dy);
+            }
         }
     }
     ev.inst.terminate()?;

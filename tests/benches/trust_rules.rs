@@ -1,13 +1,14 @@
 //! `cargo bench -p fmusyn-tests --bench trust_rules`: every bundled design problem under
-//! the trust rules of `[options]`, side by side in one run: the default (`delta` halved
-//! after a full step), `trust = "ratio"`, `initial_step = 0.3`, and both. Each row is a
+//! the trust rules of `[options]`, side by side in one run: `trust = "halve"` (`delta`
+//! halved after a full step), `"ratio"`, `initial_step = 0.3`, both, and the default
+//! `"auto"` (both for a violation objective, halving for a smooth one). Each row is a
 //! `fmusyn design` of the problem as shipped with the options added: its status,
 //! iterations, simulations, simulations to the final violation (or to 2e-4 for the
 //! launcher's time-domain problem, the level of seed 002), its objective and wall time.
 //! The launcher's time-domain problem is `tracking.toml` without its `[[hinf]]` and
 //! `[[abscissa]]` tables, on the nonlinear stage only.
 
-use fmusyn_tests::{fmu, fmusyn_binary, json, workspace};
+use fmusyn_tests::{copy_problems, fmu, fmusyn_binary, json, launcher_time_domain, workspace};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -33,57 +34,20 @@ const PROBLEMS: [(&str, &str, Option<f64>); 10] = [
     ("tank tutorial", "examples/tank/level.toml", None),
 ];
 
-const RULES: [(&str, &str); 4] = [
-    ("default", ""),
+const RULES: [(&str, &str); 5] = [
+    ("halve", "trust = \"halve\"\n"),
     ("ratio", "trust = \"ratio\"\n"),
-    ("initial_step 0.3", "initial_step = 0.3\n"),
+    ("initial_step 0.3", "trust = \"halve\"\ninitial_step = 0.3\n"),
     ("both", "trust = \"ratio\"\ninitial_step = 0.3\n"),
+    ("default (auto)", ""),
 ];
-
-/// The launcher's time-domain problem: no frequency-domain tables, the nonlinear stage.
-fn time_domain(text: &str) -> String {
-    let mut out = String::new();
-    let mut skip = false;
-    for line in text.lines() {
-        if line.starts_with("[[hinf]]") || line.starts_with("[[abscissa]]") {
-            skip = true;
-            continue;
-        }
-        if skip && line.starts_with('[') {
-            skip = false;
-        }
-        if !skip {
-            out.push_str(line);
-            out.push('\n');
-        }
-    }
-    out.replace("stages = [\"linear\", \"nonlinear\"]", "stages = [\"nonlinear\"]")
-}
-
-/// A copy of the bundled problems' folders in `tree`, with `tree/target/fmu` the built
-/// FMUs, so that every relative path of a problem resolves there as in the workspace.
-fn copy_problems(tree: &Path) {
-    let root = workspace();
-    for (_, file, _) in PROBLEMS {
-        let dir = Path::new(file).parent().unwrap();
-        std::fs::create_dir_all(tree.join(dir)).unwrap();
-        for entry in std::fs::read_dir(root.join(dir)).unwrap() {
-            let path = entry.unwrap().path();
-            if path.is_file() {
-                std::fs::copy(&path, tree.join(dir).join(path.file_name().unwrap())).unwrap();
-            }
-        }
-    }
-    std::fs::create_dir_all(tree.join("target")).unwrap();
-    std::os::unix::fs::symlink(fmu("Launcher").parent().unwrap(), tree.join("target/fmu")).unwrap();
-}
 
 /// The problem's text with `options` added to its `[options]` table, written beside the
 /// copy of the original under a name of its own.
 fn variant(file: &Path, name: &str, rule: &str, options: &str) -> PathBuf {
     let mut text = std::fs::read_to_string(file).unwrap();
     if name.ends_with("time domain") {
-        text = time_domain(&text);
+        text = launcher_time_domain(&text);
     }
     let text = if text.contains("\n[options]\n") {
         text.replacen("\n[options]\n", &format!("\n[options]\n{options}"), 1)
@@ -114,7 +78,8 @@ fn main() {
         String::from_utf8_lossy(&built.stderr)
     );
     let tree = tempfile::tempdir().unwrap();
-    copy_problems(tree.path());
+    let files: Vec<&str> = PROBLEMS.iter().map(|(_, file, _)| *file).collect();
+    copy_problems(tree.path(), &files, fmu("Launcher").parent().unwrap());
     let out = tempfile::tempdir().unwrap();
     println!(
         "| problem | rule | status | iterations | simulations | to target | objective | max violation | wall (s) |"

@@ -404,3 +404,44 @@ name = "budget"
 terms = { d1 = [1.0, 0.0, 0.0], d2 = [0.0, 1.0, 0.0], d3 = [0.0, 0.0, 1.0] }
 upper = 1.5
 "#;
+
+/// The launcher's time-domain problem of an outside comparison: `tracking.toml`'s `text`
+/// without its `[[hinf]]` and `[[abscissa]]` tables, on the nonlinear stage only.
+pub fn launcher_time_domain(text: &str) -> String {
+    let mut out = String::new();
+    let mut skip = false;
+    for line in text.lines() {
+        if line.starts_with("[[hinf]]") || line.starts_with("[[abscissa]]") {
+            skip = true;
+            continue;
+        }
+        if skip && line.starts_with('[') {
+            skip = false;
+        }
+        if !skip {
+            out.push_str(line);
+            out.push('\n');
+        }
+    }
+    out.replace("stages = [\"linear\", \"nonlinear\"]", "stages = [\"nonlinear\"]")
+}
+
+/// Copies the folders of the bundled problem `files` (paths under the workspace) into
+/// `tree`, with `tree/target/fmu` a link to `fmus`, so that every relative path of a
+/// problem resolves there as in the workspace.
+pub fn copy_problems(tree: &Path, files: &[&str], fmus: &Path) {
+    let root = workspace();
+    for file in files {
+        let dir = Path::new(file).parent().expect("a folder");
+        std::fs::create_dir_all(tree.join(dir)).expect("create the folder");
+        for entry in std::fs::read_dir(root.join(dir)).expect("the bundled folder") {
+            let path = entry.expect("an entry").path();
+            if path.is_file() {
+                std::fs::copy(&path, tree.join(dir).join(path.file_name().expect("a name")))
+                    .expect("copy a problem file");
+            }
+        }
+    }
+    std::fs::create_dir_all(tree.join("target")).expect("create target");
+    std::os::unix::fs::symlink(fmus, tree.join("target/fmu")).expect("link the FMUs");
+}

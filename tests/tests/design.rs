@@ -6,7 +6,7 @@ use fmusyn_tests::{
     LAG_PI_PROBLEM as PI, bundled_problem_text, c_fmu, fmusyn, fmusyn_ok as ok, json, lag_fmu,
     launcher_energy_problem, launcher_problem, workspace,
 };
-use orchestrator::design::{Evaluator, Problem, SignalRef};
+use orchestrator::design::{DesignFunction, Evaluator, Problem, SignalRef};
 use orchestrator::fmu::Fmu;
 use std::path::Path;
 
@@ -615,6 +615,36 @@ fn exact_gain_sensitivities_of_the_f16_modes_match_differences() {
     ];
     let worst = exact_against_richardson(&path, &signals, &gains);
     eprintln!("largest relative error of the exact sensitivities: {worst:e}");
+}
+
+/// The line search's accepted trial is linearized from its evaluated point: the same
+/// point and pieces as a linearization from scratch, without simulating the responses
+/// again.
+#[test]
+fn a_linearization_at_an_evaluated_point_reuses_its_responses() {
+    let dir = tempfile::tempdir().unwrap();
+    let problem = Problem::load(&launcher_problem(dir.path())).unwrap();
+    let fmu = Fmu::open(&problem.fmu).unwrap();
+    let kappa: Vec<f64> = problem
+        .space
+        .get(&problem.controller)
+        .iter()
+        .map(|k| 1.01 * k)
+        .collect();
+    let fresh = Evaluator::new(&problem, &fmu).unwrap();
+    let (point, pieces) = fresh.linearize(&kappa).unwrap();
+    let reuse = Evaluator::new(&problem, &fmu).unwrap();
+    let evaluated = reuse.evaluate(&kappa).unwrap();
+    let (again, again_pieces) = reuse.linearize_at(evaluated).unwrap();
+    assert_eq!(again_pieces, pieces);
+    assert_eq!(
+        serde_json::to_string(&again).unwrap(),
+        serde_json::to_string(&point).unwrap()
+    );
+    let ns = problem.scenarios.len();
+    // The evaluation's responses, then only the perturbed ones: no response twice.
+    assert_eq!(fresh.simulations(), ns * (1 + kappa.len()));
+    assert_eq!(reuse.simulations(), fresh.simulations());
 }
 
 #[test]

@@ -244,7 +244,8 @@ fn a_second_run_on_one_output_folder_is_refused_and_names_the_holder() {
 
 #[test]
 fn an_fmu_that_calls_exit_fails_the_run_and_keeps_what_was_computed() {
-    let (dir, _) = lag_fmu(&["EXIT_ABOVE=1.2"]);
+    // The start's control stays below 1.1; the design's first long steps go above it.
+    let (dir, _) = lag_fmu(&["EXIT_ABOVE=1.1"]);
     std::fs::write(dir.path().join("pi.toml"), LAG_PI_PROBLEM).unwrap();
     let o = fmusyn(dir.path(), &["design", "pi.toml", "--out", "out", "--quiet"]);
     one_line_failure(&o, "the FMU ended the process (exit) inside fmi2DoStep");

@@ -585,6 +585,43 @@ pub unsafe fn unsupported<M: Model>(c: Component, function: &str, call: Call, ca
     }
 }
 
+/// `fmi2GetDirectionalDerivative`, for models whose table declares exact derivatives
+/// ([`ModelTable::directional`](crate::ModelTable)).
+///
+/// # Safety
+/// Arguments as the FMI 2.0 standard specifies.
+pub unsafe fn get_directional_derivative<M: Model>(
+    c: Component,
+    unknown: *const ValueReference,
+    n_unknown: usize,
+    known: *const ValueReference,
+    n_known: usize,
+    dv_known: *const f64,
+    dv_unknown: *mut f64,
+) -> Status {
+    const NAME: &str = "fmi2GetDirectionalDerivative";
+    if !M::table().directional {
+        return unsafe {
+            unsupported::<M>(
+                c,
+                NAME,
+                Call::DirectionalDerivative,
+                "providesDirectionalDerivative=\"false\"",
+            )
+        };
+    }
+    unsafe {
+        with::<M>(c, NAME, Call::DirectionalDerivative, None, |w| {
+            let unknowns = slice(unknown, n_unknown, "vUnknown_ref")?;
+            let knowns = slice(known, n_known, "vKnown_ref")?;
+            let dv_known = slice(dv_known, n_known, "dvKnown")?;
+            let dv_unknown = slice_mut(dv_unknown, n_unknown, "dvUnknown")?;
+            w.inst
+                .get_directional_derivative(unknowns, knowns, dv_known, dv_unknown)
+        })
+    }
+}
+
 // ---- Model Exchange ----
 
 /// `fmi2EnterEventMode`, `fmi2EnterContinuousTimeMode`: mode switches.

@@ -54,9 +54,12 @@ fn body(table: &ModelTable) -> String {
     let info = &table.info;
     let id = esc(info.name);
     let mut x = String::new();
-    let common = "needsExecutionTool=\"false\" canBeInstantiatedOnlyOncePerProcess=\"false\" \
-                  canNotUseMemoryManagementFunctions=\"true\" canGetAndSetFMUstate=\"true\" \
-                  canSerializeFMUstate=\"true\" providesDirectionalDerivative=\"false\"";
+    let common = format!(
+        "needsExecutionTool=\"false\" canBeInstantiatedOnlyOncePerProcess=\"false\" \
+         canNotUseMemoryManagementFunctions=\"true\" canGetAndSetFMUstate=\"true\" \
+         canSerializeFMUstate=\"true\" providesDirectionalDerivative=\"{}\"",
+        table.directional
+    );
     let _ = writeln!(
         x,
         "  <ModelExchange modelIdentifier=\"{id}\" completedIntegratorStepNotNeeded=\"true\" {common}/>"

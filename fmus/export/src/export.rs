@@ -198,21 +198,14 @@ macro_rules! export_fmu {
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
                 c: Component,
-                _vu: *const ValueReference,
-                _nu: usize,
-                _vk: *const ValueReference,
-                _nk: usize,
-                _dk: *const f64,
-                _du: *mut f64,
+                vu: *const ValueReference,
+                nu: usize,
+                vk: *const ValueReference,
+                nk: usize,
+                dk: *const f64,
+                du: *mut f64,
             ) -> Status {
-                unsafe {
-                    api::unsupported::<M>(
-                        c,
-                        "fmi2GetDirectionalDerivative",
-                        Call::DirectionalDerivative,
-                        "providesDirectionalDerivative=\"false\"",
-                    )
-                }
+                unsafe { api::get_directional_derivative::<M>(c, vu, nu, vk, nk, dk, du) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2EnterEventMode(c: Component) -> Status {

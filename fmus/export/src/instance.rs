@@ -348,6 +348,50 @@ impl<M: Model> Instance<M> {
         Ok(Status::Ok)
     }
 
+    /// `fmi2GetDirectionalDerivative`: `dv_unknown = J dv_known`, the knowns states or
+    /// inputs, the unknowns state derivatives or outputs, at the current state and inputs.
+    pub fn get_directional_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        dv_known: &[f64],
+        dv_unknown: &mut [f64],
+    ) -> CallResult {
+        let t = table::<M>();
+        let mut dx = vec![0.0; t.states.len()];
+        let mut du = vec![0.0; t.inputs.len()];
+        for (&vr, &v) in knowns.iter().zip(dv_known) {
+            let vr = vr as usize;
+            if let Some(i) = t.states.iter().position(|&s| s == vr) {
+                dx[i] += v;
+            } else if let Some(i) = t.inputs.iter().position(|&s| s == vr) {
+                du[i] += v;
+            } else {
+                return Err(format!("value reference {vr} is neither a state nor an input"));
+            }
+        }
+        self.refresh()?;
+        let model = self.s.model.as_ref().expect("built by refresh");
+        let mut ddx = vec![0.0; t.states.len()];
+        let mut values = vec![0.0; self.s.values.len()];
+        model.directional(self.s.time, &self.s.x, &self.u, &dx, &du, &mut ddx, &mut values);
+        for (out, &vr) in dv_unknown.iter_mut().zip(unknowns) {
+            let vr = vr as usize;
+            *out = if let Some(i) = t.derivatives.iter().position(|&d| d == vr) {
+                ddx[i]
+            } else if let Some(i) = t.states.iter().position(|&s| s == vr) {
+                dx[i]
+            } else if t.outputs().any(|o| o == vr) {
+                values[vr]
+            } else {
+                return Err(format!(
+                    "value reference {vr} is neither a state derivative nor an output"
+                ));
+            };
+        }
+        Ok(Status::Ok)
+    }
+
     /// `fmi2GetNominalsOfContinuousStates`.
     pub fn get_nominals(&self, nominals: &mut [f64]) -> CallResult {
         self.check_nx(nominals.len())?;

@@ -26,4 +26,22 @@ pub trait Model: Clone + Send + Sized + 'static {
     /// Writes the outputs that are not states into `values`. States and derivatives are
     /// written by the export layer; most models need nothing here.
     fn outputs(&self, _t: f64, _x: &[f64], _u: &[f64], _values: &mut [f64]) {}
+
+    /// The derivatives at `(t, x, u)` along the state direction `dx` and the input
+    /// direction `du`: of the state derivatives into `ddx`, and of the outputs that are not
+    /// states into `values` at their value references (where [`Model::outputs`] writes
+    /// them). Called only for a model whose table declares it
+    /// ([`TableBuilder::directional`](crate::TableBuilder::directional)).
+    #[allow(clippy::too_many_arguments)]
+    fn directional(
+        &self,
+        _t: f64,
+        _x: &[f64],
+        _u: &[f64],
+        _dx: &[f64],
+        _du: &[f64],
+        _ddx: &mut [f64],
+        _values: &mut [f64],
+    ) {
+    }
 }

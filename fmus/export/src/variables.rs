@@ -180,6 +180,9 @@ pub struct ModelTable {
     pub inputs: Vec<usize>,
     /// Value reference of the [`INTERNAL_STEP`] parameter.
     pub internal_step: usize,
+    /// Whether the model gives exact directional derivatives
+    /// ([`Model::directional`](crate::Model::directional)).
+    pub directional: bool,
 }
 
 impl ModelTable {
@@ -216,6 +219,7 @@ pub struct TableBuilder {
     variables: Vec<Variable>,
     states: Vec<usize>,
     inputs: Vec<usize>,
+    directional: bool,
 }
 
 impl TableBuilder {
@@ -226,7 +230,15 @@ impl TableBuilder {
             variables: Vec::new(),
             states: Vec::new(),
             inputs: Vec::new(),
+            directional: false,
         }
+    }
+
+    /// Declares that the model gives exact directional derivatives
+    /// ([`Model::directional`](crate::Model::directional)): the FMU answers
+    /// `fmi2GetDirectionalDerivative` and says so in its model description.
+    pub fn directional(&mut self) {
+        self.directional = true;
     }
 
     /// Adds a variable and returns its value reference.
@@ -294,6 +306,7 @@ impl TableBuilder {
             derivatives,
             inputs: self.inputs,
             internal_step,
+            directional: self.directional,
         }
     }
 }

@@ -66,6 +66,7 @@ impl Model for Launcher {
             for (name, (unit, text)) in STATE_NAMES.iter().zip(STATE_INFO) {
                 t.state(Variable::output(name).unit(unit).describe(text));
             }
+            t.directional();
             t.build()
         })
     }
@@ -94,6 +95,26 @@ impl Model for Launcher {
         let u: &[f64; NU] = u.try_into().expect("NU inputs");
         let dx: &mut [f64; NX] = dx.try_into().expect("NX derivatives");
         launcher::derivatives(&self.params, x, u, dx);
+    }
+
+    /// From the model's analytic Jacobians; every output is a state.
+    fn directional(
+        &self,
+        _t: f64,
+        x: &[f64],
+        u: &[f64],
+        dx: &[f64],
+        du: &[f64],
+        ddx: &mut [f64],
+        _values: &mut [f64],
+    ) {
+        let x: &[f64; NX] = x.try_into().expect("NX states");
+        let u: &[f64; NU] = u.try_into().expect("NU inputs");
+        let (a, b) = launcher::jacobian(&self.params, x, u);
+        for (i, d) in ddx.iter_mut().enumerate() {
+            *d = (a[i].iter().zip(dx)).map(|(a, v)| a * v).sum::<f64>()
+                + (b[i].iter().zip(du)).map(|(b, v)| b * v).sum::<f64>();
+        }
     }
 }
 

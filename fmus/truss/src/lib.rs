@@ -126,6 +126,7 @@ impl Model for TrussModel {
                     .unit("lbf")
                     .describe("Structural weight, weight density times sum of A_i L_i"),
             );
+            t.directional();
             t.build()
         })
     }
@@ -167,6 +168,23 @@ impl Model for TrussModel {
         values[LOS_VR + 1] = x[1];
         values[RATE_VR..RATE_VR + NU].copy_from_slice(&self.truss.elongation_rates(x));
         values[WEIGHT_VR] = self.truss.weight();
+    }
+
+    /// The dynamics and the outputs are linear in the state and the inputs (the weight
+    /// is a constant): their derivative along a direction is their value at it.
+    fn directional(
+        &self,
+        t: f64,
+        _x: &[f64],
+        _u: &[f64],
+        dx: &[f64],
+        du: &[f64],
+        ddx: &mut [f64],
+        values: &mut [f64],
+    ) {
+        self.derivatives(t, dx, du, ddx);
+        self.outputs(t, dx, du, values);
+        values[WEIGHT_VR] = 0.0;
     }
 }
 

@@ -19,7 +19,10 @@ pub struct Options {
     pub delta: f64,
     /// How delta follows a step accepted at full length: `"halve"` always halves it;
     /// `"ratio"` divides it by 10 where the progress made is at least 3/4 of the
-    /// tangent model's prediction (the model is trusted), and halves it otherwise.
+    /// tangent model's prediction (the model is trusted), and halves it otherwise;
+    /// `"auto"` (the default) is `"ratio"` with a first step of [`AUTO_INITIAL_STEP`]
+    /// when the objective is a violation, `"halve"` when it is smooth (see
+    /// [`Options::trust_rule`]).
     pub trust: Trust,
     /// If given, the first tangent step of a new run is about this fraction of
     /// `1 + |kappa|` long: delta is lowered from `delta` (by tangent programs only, with
@@ -57,6 +60,28 @@ pub struct Options {
 pub enum Trust {
     Halve,
     Ratio,
+    /// `Ratio` for a violation objective, `Halve` for a smooth one.
+    Auto,
+}
+
+/// The first step of a run with a violation objective under `trust = "auto"`, as a
+/// fraction of `1 + |kappa|` (see [`Options::initial_step`]).
+pub const AUTO_INITIAL_STEP: f64 = 0.3;
+
+impl Options {
+    /// The trust rule and first step of a run whose objective is smooth or a violation.
+    /// Under `"auto"`, a violation objective gets `"ratio"` and a first step of
+    /// [`AUTO_INITIAL_STEP`] (unless `initial_step` is given): there `delta` is only a
+    /// trust weight, and longer steps save simulations on every bundled problem. A
+    /// smooth objective gets `"halve"`: there `delta` is also the curvature the tangent
+    /// program assumes, and longer steps move the run to other local optima.
+    pub fn trust_rule(&self, smooth: bool) -> (Trust, Option<f64>) {
+        match self.trust {
+            Trust::Auto if smooth => (Trust::Halve, self.initial_step),
+            Trust::Auto => (Trust::Ratio, self.initial_step.or(Some(AUTO_INITIAL_STEP))),
+            rule => (rule, self.initial_step),
+        }
+    }
 }
 
 /// The quadratic term of the tangent program.
@@ -83,7 +108,7 @@ impl Default for Options {
             beta: 0.5,
             gamma: 0.1,
             delta: 1.0,
-            trust: Trust::Halve,
+            trust: Trust::Auto,
             initial_step: None,
             step_tolerance: 1e-8,
             model_tolerance: 1e-12,

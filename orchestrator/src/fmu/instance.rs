@@ -235,6 +235,31 @@ impl Instance {
         .map(drop)
     }
 
+    /// `fmi2GetDirectionalDerivative`: `dv_unknown = (d unknowns / d knowns) dv_known`.
+    pub fn get_directional_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        dv_known: &[f64],
+        dv_unknown: &mut [f64],
+    ) -> Result<(), FmuError> {
+        assert_eq!(knowns.len(), dv_known.len());
+        assert_eq!(unknowns.len(), dv_unknown.len());
+        // SAFETY: each buffer has the length passed beside it.
+        self.invoke("fmi2GetDirectionalDerivative", true, || unsafe {
+            (self.binding.common.get_directional_derivative)(
+                self.component,
+                unknowns.as_ptr(),
+                unknowns.len(),
+                knowns.as_ptr(),
+                knowns.len(),
+                dv_known.as_ptr(),
+                dv_unknown.as_mut_ptr(),
+            )
+        })
+        .map(drop)
+    }
+
     /// `fmi2SetReal`.
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmuError> {
         assert_eq!(vrs.len(), values.len());

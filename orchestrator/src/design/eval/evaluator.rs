@@ -410,6 +410,16 @@ impl<'a> Evaluator<'a> {
     /// simulation per variable and scenario (forward) or two (central), all in one batch
     /// in a fixed job order.
     pub fn sensitivities(&self, kappa: &[f64]) -> Result<Sensitivities, EvalError> {
+        self.sensitivities_from(kappa, None)
+    }
+
+    /// [`Evaluator::sensitivities`], with the responses at `kappa` given (`nominal`) or
+    /// simulated in the batch.
+    fn sensitivities_from(
+        &self,
+        kappa: &[f64],
+        nominal: Option<Vec<Trajectory>>,
+    ) -> Result<Sensitivities, EvalError> {
         let (ns, q) = (self.problem.scenarios.len(), kappa.len());
         let central = self.problem.options.central_differences;
         let signs: &[f64] = if central { &[1.0, -1.0] } else { &[1.0] };
@@ -418,7 +428,10 @@ impl<'a> Evaluator<'a> {
             .collect::<Result<Vec<_>, _>>()?;
         let is_gain = |j: usize| !self.problem.space.vars[j].is_parameter();
         let differenced = |s: usize, j: usize| plans[s].is_none() || !is_gain(j);
-        let mut jobs: Vec<(usize, Vec<f64>)> = (0..ns).map(|s| (s, kappa.to_vec())).collect();
+        let mut jobs: Vec<(usize, Vec<f64>)> = match nominal {
+            Some(_) => Vec::new(),
+            None => (0..ns).map(|s| (s, kappa.to_vec())).collect(),
+        };
         for s in 0..ns {
             for j in (0..q).filter(|&j| differenced(s, j)) {
                 for &sign in signs {
@@ -429,7 +442,10 @@ impl<'a> Evaluator<'a> {
             }
         }
         let mut results = self.responses(jobs)?.into_iter();
-        let nominal: Vec<Trajectory> = results.by_ref().take(ns).collect();
+        let nominal: Vec<Trajectory> = match nominal {
+            Some(n) => n,
+            None => results.by_ref().take(ns).collect(),
+        };
         let perturbed = (0..ns)
             .map(|s| {
                 (0..q)
@@ -470,8 +486,23 @@ impl<'a> Evaluator<'a> {
     /// sample (see [`Violation::samples`]), its violation and gradient; then those of the
     /// frequency-domain and stability constraints and of the objective.
     pub fn linearize(&self, kappa: &[f64]) -> Result<(Point, Vec<Piece>), EvalError> {
-        let sens = self.sensitivities(kappa)?;
-        let point = self.point(kappa, sens.nominal.clone())?;
+        self.linearized(kappa, None)
+    }
+
+    /// [`Evaluator::linearize`] at an evaluated design (`point`, with its responses and
+    /// frequency-domain values), or at `kappa` evaluated in the sensitivities' batch.
+    fn linearized(&self, kappa: &[f64], point: Option<Point>) -> Result<(Point, Vec<Piece>), EvalError> {
+        let (sens, point) = match point {
+            Some(point) => (
+                self.sensitivities_from(kappa, Some(point.responses.clone()))?,
+                point,
+            ),
+            None => {
+                let sens = self.sensitivities_from(kappa, None)?;
+                let point = self.point(kappa, sens.nominal.clone())?;
+                (sens, point)
+            }
+        };
         let k = self.problem.options.samples_per_envelope;
         let mut pieces = Vec::new();
         for (s, scenario) in self.problem.scenarios.iter().enumerate() {
@@ -552,6 +583,13 @@ impl DesignFunction for Evaluator<'_> {
 
     fn linearize(&self, kappa: &[f64]) -> Result<(Point, Vec<Piece>), EvalError> {
         Evaluator::linearize(self, kappa)
+    }
+
+    /// Reuses the point's responses and frequency-domain values: only the perturbed
+    /// simulations and the tangent pieces are new.
+    fn linearize_at(&self, point: Point) -> Result<(Point, Vec<Piece>), EvalError> {
+        let kappa = point.kappa.clone();
+        self.linearized(&kappa, Some(point))
     }
 
     fn simulations(&self) -> usize {

@@ -147,12 +147,12 @@ impl LoopPlan {
         let mut step: Option<(u64, DMatrix<f64>, DMatrix<f64>)> = None;
         for k in 0..rows {
             let (t, row) = (traj.time[k], traj.row(k));
-            so.gemm(1.0, &sx, &cr, 0.0);
-            so.gemm(1.0, &su, &dr, 1.0);
+            product(&mut so, &sx, &cr, false);
+            product(&mut so, &su, &dr, true);
             if k % every == 0 {
                 if let Some(since) = last_sample {
-                    dsxk.gemm(1.0, &sxk, &ak, 0.0);
-                    dsxk.gemm(1.0, &sv, &bk, 1.0);
+                    product(&mut dsxk, &sxk, &ak, false);
+                    product(&mut dsxk, &sv, &bk, true);
                     for (g, &(_, gain, r, col)) in gains.iter().enumerate() {
                         match gain {
                             Gain::Ak => dsxk[(g, r)] += xk[col],
@@ -171,8 +171,8 @@ impl LoopPlan {
                     v[nz + i] = row[y];
                     sv.column_mut(nz + i).copy_from(&so.column(carried));
                 }
-                su.gemm(1.0, &sxk, &ck, 0.0);
-                su.gemm(1.0, &sv, &dk, 1.0);
+                product(&mut su, &sxk, &ck, false);
+                product(&mut su, &sv, &dk, true);
                 for (g, &(_, gain, r, col)) in gains.iter().enumerate() {
                     match gain {
                         Gain::Ck => su[(g, r)] += xk[col],
@@ -197,12 +197,34 @@ impl LoopPlan {
                     step = Some((step_key(h), ad.transpose(), bdu));
                 }
                 let (_, ad, bdu) = step.as_ref().expect("set above");
-                next.gemm(1.0, &sx, ad, 0.0);
-                next.gemm(1.0, &su, bdu, 1.0);
+                product(&mut next, &sx, ad, false);
+                product(&mut next, &su, bdu, true);
                 std::mem::swap(&mut sx, &mut next);
             }
         }
         GainSensitivity { column_of, columns }
+    }
+}
+
+/// `out = s m` (`out += s m` when `accumulate`), `s` with one row per gain: each column of
+/// `out` a sum of columns of `s`, skipping the zero entries of `m` (the plant's output
+/// rows and the gains are sparse).
+fn product(out: &mut DMatrix<f64>, s: &DMatrix<f64>, m: &DMatrix<f64>, accumulate: bool) {
+    let q = s.nrows();
+    if !accumulate {
+        out.fill(0.0);
+    }
+    let (out, s) = (out.as_mut_slice(), s.as_slice());
+    for j in 0..m.ncols() {
+        let column = &mut out[j * q..(j + 1) * q];
+        for k in 0..m.nrows() {
+            let w = m[(k, j)];
+            if w != 0.0 {
+                for (o, x) in column.iter_mut().zip(&s[k * q..(k + 1) * q]) {
+                    *o += w * x;
+                }
+            }
+        }
     }
 }
 

@@ -48,6 +48,13 @@ pub trait DesignFunction {
     /// The design `kappa` evaluated, with the pieces of its tangent model.
     fn linearize(&self, kappa: &[f64]) -> Result<(Self::Point, Vec<Piece>), Self::Error>;
 
+    /// The pieces of the tangent model at a design already evaluated (the line search's
+    /// accepted trial), with the point as [`DesignFunction::linearize`] gives it. A
+    /// function may reuse what `point` holds; by default it evaluates the design again.
+    fn linearize_at(&self, point: Self::Point) -> Result<(Self::Point, Vec<Piece>), Self::Error> {
+        self.linearize(point.kappa())
+    }
+
     /// Evaluations spent so far (simulations, for an FMU), for the history.
     fn simulations(&self) -> usize;
 }

@@ -14,7 +14,9 @@
 //! the tangent program again (at most 6 times). With `trust = "ratio"`, a full step that
 //! makes at least 3/4 of the predicted progress divides `delta` by 10 instead of 2; with
 //! `initial_step`, a new run first lowers `delta` until its first step has that length
-//! relative to the design (tangent programs only, no evaluation).
+//! relative to the design (tangent programs only, no evaluation). The default,
+//! `trust = "auto"`, is both for a violation objective and the plain halving for a smooth
+//! one ([`Options::trust_rule`]).
 
 use super::bfgs::update_bfgs;
 use super::error::SolverError;
@@ -158,6 +160,7 @@ fn run<F: DesignFunction>(
         &state(it, &point, delta, &history, &metric, &failures),
     );
     let mut status = Status::MaxIterations;
+    let (trust, initial_step) = o.trust_rule(point.smooth());
     while it < o.max_iterations {
         if point.max_violation() == 0.0 && !point.smooth() {
             status = Status::Solved;
@@ -171,7 +174,7 @@ fn run<F: DesignFunction>(
         let lo: Vec<f64> = lower.iter().zip(point.kappa()).map(|(l, k)| l - k).collect();
         let hi: Vec<f64> = upper.iter().zip(point.kappa()).map(|(u, k)| u - k).collect();
         let constraints = set.step_constraints(point.kappa(), &vec![1.0; q]);
-        if let Some(fraction) = o.initial_step.filter(|_| it == 0) {
+        if let Some(fraction) = initial_step.filter(|_| it == 0) {
             let length = |delta: f64| {
                 let solved = solve(&rows, delta, &metric, &lo, &hi, &constraints);
                 solved.map_or(0.0, |t| norm(&t.h))
@@ -222,7 +225,7 @@ fn run<F: DesignFunction>(
                 let evaluated = ev.evaluate(&trial).and_then(|p| {
                     let made = progress(p.f(), p.g(), &point, o.mu);
                     if made <= o.gamma * xi * theta {
-                        ev.linearize(&trial).map(|l| Some((l, made / (xi * theta))))
+                        ev.linearize_at(p).map(|l| Some((l, made / (xi * theta))))
                     } else {
                         Ok(None)
                     }
@@ -256,7 +259,7 @@ fn run<F: DesignFunction>(
             break;
         };
         delta = if xi == 1.0 {
-            let shrink = if o.trust == Trust::Ratio && ratio >= 0.75 {
+            let shrink = if trust == Trust::Ratio && ratio >= 0.75 {
                 10.0
             } else {
                 2.0
@@ -310,6 +313,7 @@ fn run<F: DesignFunction>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::design::settings::AUTO_INITIAL_STEP;
     use crate::design::solver::function::Piece;
     use std::sync::atomic::AtomicUsize;
 
@@ -500,6 +504,7 @@ mod tests {
     fn far_ramp() -> (Toy, Options) {
         let options = Options {
             delta: 100.0,
+            trust: Trust::Halve,
             ..Options::default()
         };
         (Toy::new(vec![affine(&[1.0], -1.0, false)]), options)
@@ -557,6 +562,46 @@ mod tests {
         assert!(long.iterations < plain.iterations);
         // Only tangent programs were solved to choose the weight.
         assert_eq!(long.history[1].simulations, plain.history[1].simulations);
+    }
+
+    #[test]
+    fn auto_trusts_a_violation_objective_and_halves_for_a_smooth_one() {
+        let auto = Options::default();
+        assert_eq!(auto.trust, Trust::Auto);
+        assert_eq!(auto.trust_rule(false), (Trust::Ratio, Some(AUTO_INITIAL_STEP)));
+        assert_eq!(auto.trust_rule(true), (Trust::Halve, None));
+        let given = Options {
+            initial_step: Some(0.1),
+            ..Options::default()
+        };
+        assert_eq!(given.trust_rule(false), (Trust::Ratio, Some(0.1)));
+        let halve = Options {
+            trust: Trust::Halve,
+            ..Options::default()
+        };
+        assert_eq!(halve.trust_rule(false), (Trust::Halve, None));
+        // On the ramp (a violation objective), the default runs as ratio with the first
+        // step of AUTO_INITIAL_STEP.
+        let (toy, halving) = far_ramp();
+        let explicit = Options {
+            trust: Trust::Ratio,
+            initial_step: Some(AUTO_INITIAL_STEP),
+            ..halving.clone()
+        };
+        let by_default = Options {
+            trust: Trust::Auto,
+            ..halving
+        };
+        let a = solve_toy(&toy, &[9.0], &explicit, false);
+        let (toy, _) = far_ramp();
+        let b = solve_toy(&toy, &[9.0], &by_default, false);
+        let path = |o: &Outcome<_>| {
+            (o.history.iter())
+                .map(|r| (r.f, r.delta, r.step_norm))
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(path(&a), path(&b));
+        assert!(a.history.len() <= 4, "the first step is long: {:?}", a.history);
     }
 
     /// `min (x - c0)^2 + (y - c1)^2` subject to `x + y <= 1`.
