@@ -408,7 +408,12 @@ fn info(path: &Path) -> Result<()> {
     if let Some(d) = md.description.as_ref().filter(|d| !d.is_empty()) {
         outln!("About       {d}");
     }
-    outln!("GUID        {}", md.guid);
+    let token = if md.fmi_version.trim().starts_with("3.") {
+        "Token"
+    } else {
+        "GUID"
+    };
+    outln!("{token:<12}{}", md.guid);
     for (name, iface) in [
         ("Co-Simulation", &md.co_simulation),
         ("Model Exchange", &md.model_exchange),
@@ -483,12 +488,13 @@ fn info(path: &Path) -> Result<()> {
     Ok(())
 }
 
-/// A variable's type as `info` shows it: `Real`, ..., `Enumeration` with its declared type.
+/// A variable's type as `info` shows it: `Real`, `Float32`, ..., `Enumeration` with its
+/// declared type.
 fn type_name(v: &ScalarVariable) -> String {
     use orchestrator::fmu::VarType;
     match (v.var_type, &v.declared_type) {
         (VarType::Enumeration, Some(t)) => format!("enum {t}"),
-        (t, _) => format!("{t:?}"),
+        _ => v.type_name().to_owned(),
     }
 }
 

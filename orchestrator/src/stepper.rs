@@ -17,7 +17,7 @@ pub trait Stepper {
     fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), FmuError>;
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmuError>;
     /// Integers and Enumerations.
-    fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<(), FmuError> {
+    fn get_integer(&mut self, vrs: &[u32], values: &mut [i64]) -> Result<(), FmuError> {
         let _ = (vrs, values);
         Err(self.only_real())
     }
@@ -29,7 +29,7 @@ pub trait Stepper {
         let _ = vrs;
         Err(self.only_real())
     }
-    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), FmuError> {
+    fn set_integer(&mut self, vrs: &[u32], values: &[i64]) -> Result<(), FmuError> {
         let _ = (vrs, values);
         Err(self.only_real())
     }
@@ -89,7 +89,7 @@ impl Stepper for Instance {
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmuError> {
         Instance::set_real(self, vrs, values)
     }
-    fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<(), FmuError> {
+    fn get_integer(&mut self, vrs: &[u32], values: &mut [i64]) -> Result<(), FmuError> {
         Instance::get_integer(self, vrs, values)
     }
     fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<(), FmuError> {
@@ -98,7 +98,7 @@ impl Stepper for Instance {
     fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>, FmuError> {
         Instance::get_string(self, vrs)
     }
-    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), FmuError> {
+    fn set_integer(&mut self, vrs: &[u32], values: &[i64]) -> Result<(), FmuError> {
         Instance::set_integer(self, vrs, values)
     }
     fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), FmuError> {
@@ -188,7 +188,8 @@ impl Numeric {
                 let mut ints = vec![0; self.integer.1.len()];
                 p.get_integer(&self.integer.1, &mut ints)?;
                 for (&i, x) in self.integer.0.iter().zip(ints) {
-                    out[i] = f64::from(x);
+                    // Exact up to 2^53, the nearest number beyond.
+                    out[i] = x as f64;
                 }
             }
             if !self.boolean.1.is_empty() {
@@ -234,7 +235,7 @@ impl Numeric {
                         ),
                     })
                 })
-                .collect::<Result<Vec<i32>, _>>()?;
+                .collect::<Result<Vec<i64>, _>>()?;
             p.set_integer(&self.integer.1, &ints)?;
         }
         if !self.boolean.1.is_empty() {

@@ -34,9 +34,10 @@ pub fn lookup<'m>(md: &'m ModelDescription, fmu: &str, name: &str) -> Result<&'m
     })
 }
 
-/// `x` as an `i32` if it is a whole number in range.
-pub fn whole(x: f64) -> Option<i32> {
-    (x.fract() == 0.0 && x.abs() <= f64::from(i32::MAX)).then_some(x as i32)
+/// `x` as an `i64` if it is a whole number in range.
+pub fn whole(x: f64) -> Option<i64> {
+    // -i64::MIN = 2^63 is exact as an f64; every whole f64 below it in magnitude fits.
+    (x.fract() == 0.0 && x.abs() < -(i64::MIN as f64)).then_some(x as i64)
 }
 
 /// A `name=value` start value, as given on the command line or in a file.
@@ -60,8 +61,8 @@ impl std::str::FromStr for StartValue {
 }
 
 /// `s` as an integer, also when written as a whole real number ("3.0", from a TOML float).
-fn parse_whole(s: &str) -> Option<i32> {
-    s.parse::<i32>()
+fn parse_whole(s: &str) -> Option<i64> {
+    s.parse::<i64>()
         .ok()
         .or_else(|| s.parse::<f64>().ok().and_then(whole))
 }
@@ -110,13 +111,13 @@ pub fn apply_start_values(
                     None => items
                         .iter()
                         .find(|(name, _)| *name == sv.value)
-                        .map(|&(_, value)| value)
+                        .map(|&(_, value)| i64::from(value))
                         .ok_or_else(|| {
                             let names: Vec<&str> = items.iter().map(|(n, _)| n.as_str()).collect();
                             bad(&format!("an item of its enumeration ({})", names.join(", ")))
                         })?,
                 };
-                if !items.is_empty() && !items.iter().any(|&(_, value)| value == v) {
+                if !items.is_empty() && !items.iter().any(|&(_, value)| i64::from(value) == v) {
                     return Err(bad("the value of an item of its enumeration"));
                 }
                 inst.set_integer(&vr, &[v])?;

@@ -14,7 +14,11 @@
 #define NS 0
 #define STATE_VRS {0, 2}
 #define DER_VRS {1, 3}
+#ifdef FMI3
+#include "fmi3_model.h"
+#else
 #include "fmi2_model.h"
+#endif
 
 static void model_start(Model *m) {
     m->r[0] = 1.0;

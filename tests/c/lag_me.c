@@ -1,6 +1,7 @@
 /* A first-order lag, Model Exchange only:  x' = (k u - x) / tau,  y = x.
  *
- * Real vr: 0 u (input), 1 y (output, the state), 2 der(y), 3 k, 4 tau.
+ * Real (FMI 3.0: Float64) vr: 0 u (input), 1 y (output, the state), 2 der(y), 3 k, 4 tau.
+ * With FMI3 defined it is the FMI 3.0 form of the same model (lag_me3.xml).
  */
 #define MODEL_GUID "{3f6a2b8e-91c4-4d57-a0e2-lagme0000001}"
 #define NX 1
@@ -11,7 +12,11 @@
 #define NS 0
 #define STATE_VRS {1}
 #define DER_VRS {2}
+#ifdef FMI3
+#include "fmi3_model.h"
+#else
 #include "fmi2_model.h"
+#endif
 
 static void model_start(Model *m) {
     m->r[0] = 0.0;

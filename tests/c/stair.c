@@ -23,7 +23,11 @@
 #ifdef STEP_EVENTS
 #define MODEL_STEP_EVENT
 #endif
+#ifdef FMI3
+#include "fmi3_model.h"
+#else
 #include "fmi2_model.h"
+#endif
 
 /* b[0]: a step marked by the first round of the event iteration. */
 static void model_start(Model *m) {

@@ -4,8 +4,12 @@ usage: fmpy_simulate.py FMU STOP STEP OUT.csv [--input IN.csv] [--fmi-type TYPE]
     [--relative-tolerance TOL] [name=value ...]
 
 Start values are typed as written: true/false, whole numbers, real numbers, else text.
+An array variable (FMI 3.0) is written as one column per element, x[1], x[2], ... (x[1,2]
+with more dimensions, row-major), as fmusyn names them.
 """
 import argparse
+
+import numpy as np
 
 from fmpy import simulate_fmu
 from fmpy.util import read_csv
@@ -45,10 +49,21 @@ def main():
         relative_tolerance=a.relative_tolerance,
     )
     names = result.dtype.names
+    header = []
+    for n in names:
+        shape = result.dtype[n].shape
+        if shape:
+            header += ["%s[%s]" % (n, ",".join(str(i + 1) for i in k)) for k in np.ndindex(*shape)]
+        else:
+            header.append(n)
     with open(a.out, "w") as f:
-        f.write(",".join('"%s"' % n for n in names) + "\n")
+        f.write(",".join('"%s"' % n for n in header) + "\n")
         for row in result:
-            f.write(",".join(cell(v) for v in row) + "\n")
+            cells = []
+            for v in row:
+                values = np.asarray(v).reshape(-1) if np.ndim(v) else [v]
+                cells += [cell(x) for x in values]
+            f.write(",".join(cells) + "\n")
 
 
 def cell(v):

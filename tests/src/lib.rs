@@ -180,10 +180,64 @@ pub fn lag_fmu(defines: &[&str]) -> (TempDir, PathBuf) {
     c_fmu("lag", "Lag.fmu", defines)
 }
 
+/// The numeric column `name` of a CSV file read by [`read_cells`].
+pub fn column(names: &[String], rows: &[Vec<String>], name: &str) -> Vec<f64> {
+    let j = names
+        .iter()
+        .position(|n| n == name)
+        .unwrap_or_else(|| panic!("no column {name} in {names:?}"));
+    rows.iter().map(|r| r[j].parse().expect("a number")).collect()
+}
+
+/// The value of `name` at each time of `grid`, from the last row at that time (after
+/// any event there, as fmusyn records it; FMPy records an event's rows before and after).
+pub fn on_grid(path: &Path, name: &str, grid: &[f64]) -> Vec<f64> {
+    let (names, rows) = read_cells(path);
+    let time = column(&names, &rows, "time");
+    let values = column(&names, &rows, name);
+    grid.iter()
+        .map(|&t| {
+            let i = time
+                .iter()
+                .rposition(|&s| (s - t).abs() < 1e-9)
+                .unwrap_or_else(|| panic!("no row at t = {t} in {}", path.display()));
+            values[i]
+        })
+        .collect()
+}
+
 /// Compiles the C test FMU `tests/c/<model>.c` with preprocessor `defines` and packages
 /// it with `tests/c/<model>.xml` as `file_name` (model identifier `<model>`). The FMU
 /// lives in the returned directory.
 pub fn c_fmu(model: &str, file_name: &str, defines: &[&str]) -> (TempDir, PathBuf) {
+    build_c_fmu(
+        model,
+        file_name,
+        defines,
+        &format!("{model}.xml"),
+        fmu_pack::LINUX64,
+    )
+}
+
+/// As [`c_fmu`], the FMI 3.0 form: compiled with `FMI3` defined (the model includes
+/// `fmi3_model.h`) and packaged with `tests/c/<model>3.xml` (`<model>.xml` for a model
+/// that is FMI 3.0 only, named `...3`).
+pub fn c_fmu3(model: &str, file_name: &str, defines: &[&str]) -> (TempDir, PathBuf) {
+    let defines: Vec<&str> = defines.iter().copied().chain(["FMI3"]).collect();
+    let xml = match model.ends_with('3') {
+        true => format!("{model}.xml"),
+        false => format!("{model}3.xml"),
+    };
+    build_c_fmu(model, file_name, &defines, &xml, fmu_pack::X86_64_LINUX)
+}
+
+fn build_c_fmu(
+    model: &str,
+    file_name: &str,
+    defines: &[&str],
+    xml: &str,
+    platform: &str,
+) -> (TempDir, PathBuf) {
     let dir = tempfile::tempdir().expect("temp dir");
     let c = workspace().join("tests/c");
     let so = dir.path().join(format!("{model}.so"));
@@ -205,9 +259,9 @@ pub fn c_fmu(model: &str, file_name: &str, defines: &[&str]) -> (TempDir, PathBu
     }
     let status = cc.status().expect("the C compiler runs");
     assert!(status.success(), "compiling {model}.c failed");
-    let xml = std::fs::read_to_string(c.join(format!("{model}.xml"))).expect("the model's XML");
+    let xml = std::fs::read_to_string(c.join(xml)).expect("the model's XML");
     let fmu = dir.path().join(file_name);
-    fmu_pack::write_fmu(&fmu, &xml, &so, model).expect("zip the FMU");
+    fmu_pack::write_fmu(&fmu, &xml, &so, model, platform).expect("zip the FMU");
     (dir, fmu)
 }
 

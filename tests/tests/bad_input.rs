@@ -134,17 +134,16 @@ fn malformed_xml() {
 }
 
 #[test]
-fn fmi_versions_1_and_3_are_refused() {
+fn fmi_1_is_refused_and_a_3_0_description_in_the_2_0_form_lacks_its_token() {
     let d = tempfile::tempdir().unwrap();
-    for v in ["1.0", "3.0"] {
+    for (v, reason) in [
+        ("1.0", "fmiVersion is \"1.0\"; fmusyn runs FMI 2.0 and 3.0"),
+        ("3.0", "the instantiationToken attribute is missing or empty"),
+    ] {
         let f = tmp(d.path(), &format!("v{v}.fmu"));
         let xml = lag_xml().replace("fmiVersion=\"2.0\"", &format!("fmiVersion=\"{v}\""));
         zip_with(&f, &[("modelDescription.xml", xml.as_bytes())]);
-        info(
-            d.path(),
-            &f,
-            &format!("fmiVersion is \"{v}\"; only FMI 2.0 is supported"),
-        );
+        info(d.path(), &f, reason);
     }
 }
 

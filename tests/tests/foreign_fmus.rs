@@ -3,34 +3,7 @@
 //! FMI 2.0 variable type. Each is checked against a closed form where one exists and
 //! against FMPy (whose Model Exchange runs use CVode).
 
-use fmusyn_tests::{c_fmu, fmpy_simulate, fmusyn, fmusyn_ok, read_cells};
-use std::path::Path;
-
-/// The numeric column `name` of a CSV file read by [`read_cells`].
-fn column(names: &[String], rows: &[Vec<String>], name: &str) -> Vec<f64> {
-    let j = names
-        .iter()
-        .position(|n| n == name)
-        .unwrap_or_else(|| panic!("no column {name} in {names:?}"));
-    rows.iter().map(|r| r[j].parse().expect("a number")).collect()
-}
-
-/// The value of `name` at each time of `grid`, from the last row at that time (after
-/// any event there, as fmusyn records it; FMPy records an event's rows before and after).
-fn on_grid(path: &Path, name: &str, grid: &[f64]) -> Vec<f64> {
-    let (names, rows) = read_cells(path);
-    let time = column(&names, &rows, "time");
-    let values = column(&names, &rows, name);
-    grid.iter()
-        .map(|&t| {
-            let i = time
-                .iter()
-                .rposition(|&s| (s - t).abs() < 1e-9)
-                .unwrap_or_else(|| panic!("no row at t = {t} in {}", path.display()));
-            values[i]
-        })
-        .collect()
-}
+use fmusyn_tests::{c_fmu, column, fmpy_simulate, fmusyn, fmusyn_ok, on_grid, read_cells};
 
 /// The Model Exchange statistics line of `simulate --stats`: steps, derivative
 /// evaluations, events.

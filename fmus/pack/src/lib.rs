@@ -1,17 +1,24 @@
 //! Packaging of FMU archives: `modelDescription.xml` at the root and the shared library at
-//! `binaries/linux64/<modelIdentifier>.so`, with fixed timestamps so that the same
-//! inputs give the same archive bytes.
+//! `binaries/<platform>/<modelIdentifier>.so` (`linux64` for FMI 2.0, `x86_64-linux` for
+//! FMI 3.0), with fixed timestamps so that the same inputs give the same archive bytes.
 
 use std::io::Write;
 use std::path::Path;
 use zip::write::SimpleFileOptions;
 
-/// Writes the FMU archive `fmu` from a model description and a built shared library.
+/// The platform directory of FMI 2.0 Linux binaries.
+pub const LINUX64: &str = "linux64";
+/// The platform directory of FMI 3.0 Linux binaries.
+pub const X86_64_LINUX: &str = "x86_64-linux";
+
+/// Writes the FMU archive `fmu` from a model description and a built shared library for
+/// `platform` ([`LINUX64`] or [`X86_64_LINUX`]).
 pub fn write_fmu(
     fmu: &Path,
     model_description: &str,
     library: &Path,
     model_identifier: &str,
+    platform: &str,
 ) -> std::io::Result<()> {
     let so = std::fs::read(library)
         .map_err(|e| std::io::Error::new(e.kind(), format!("{}: {e}", library.display())))?;
@@ -24,9 +31,9 @@ pub fn write_fmu(
     zip.start_file("modelDescription.xml", options)?;
     zip.write_all(model_description.as_bytes())?;
     zip.add_directory("binaries/", options)?;
-    zip.add_directory("binaries/linux64/", options)?;
+    zip.add_directory(format!("binaries/{platform}/"), options)?;
     zip.start_file(
-        format!("binaries/linux64/{model_identifier}.so"),
+        format!("binaries/{platform}/{model_identifier}.so"),
         options.unix_permissions(0o755),
     )?;
     zip.write_all(&so)?;

@@ -1,7 +1,7 @@
 //! `cargo run -p fmu-pack`: builds every plant library in release mode and writes
 //! `target/fmu/<ModelName>.fmu`.
 
-use fmu_pack::{PLANTS, model_description, write_fmu};
+use fmu_pack::{LINUX64, PLANTS, model_description, write_fmu};
 use std::path::PathBuf;
 use std::process::{Command, ExitCode};
 
@@ -46,7 +46,7 @@ fn main() -> ExitCode {
                 return ExitCode::FAILURE;
             }
         };
-        if let Err(e) = write_fmu(&fmu, &xml, &library, plant.identifier) {
+        if let Err(e) = write_fmu(&fmu, &xml, &library, plant.identifier, LINUX64) {
             eprintln!("fmu-pack: cannot write {}: {e}", fmu.display());
             return ExitCode::FAILURE;
         }

@@ -34,31 +34,6 @@ pub struct EventInfo {
     pub next_event_time: f64,
 }
 
-macro_rules! fn_table {
-    ($(#[$meta:meta])* $table:ident { $($field:ident = $symbol:literal : fn($($arg:ty),*) $(-> $ret:ty)?;)* }) => {
-        $(#[$meta])*
-        // Every function is resolved so that an incomplete library is rejected when it
-        // loads, as FMPy does; not every one is called.
-        #[allow(non_snake_case, dead_code)]
-        pub struct $table {
-            $(pub $field: unsafe extern "C" fn($($arg),*) $(-> $ret)?,)*
-        }
-
-        impl $table {
-            /// Resolves every function; the first missing symbol is the error.
-            fn load(lib: &Library) -> Result<Self, String> {
-                Ok($table {
-                    $($field: unsafe {
-                        // SAFETY: the FMI 2.0 standard fixes the signature of each symbol.
-                        *lib.get::<unsafe extern "C" fn($($arg),*) $(-> $ret)?>(concat!($symbol, "\0").as_bytes())
-                            .map_err(|_| format!("the library does not export {}", $symbol))?
-                    },)*
-                })
-            }
-        }
-    };
-}
-
 fn_table! {
     /// Functions every FMI 2.0 library exports.
     Common {
@@ -144,7 +119,7 @@ impl Kind {
 pub const PRELOAD_VAR: &str = "FMUSYN_PRELOAD";
 
 /// Loads the libraries of [`PRELOAD_VAR`] once per process; they stay loaded.
-fn preload() -> Result<(), String> {
+pub(super) fn preload() -> Result<(), String> {
     use libloading::os::unix::{Library as UnixLibrary, RTLD_GLOBAL, RTLD_NOW};
     static DONE: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();
     DONE.get_or_init(|| {
@@ -165,7 +140,7 @@ fn preload() -> Result<(), String> {
 
 /// The dynamic loader's own message for a library that does not load, with a hint where
 /// the library expects symbols of an interpreter that is not loaded.
-fn load_error(e: &libloading::Error) -> String {
+pub(super) fn load_error(e: &libloading::Error) -> String {
     let words = std::error::Error::source(e).map_or_else(|| e.to_string(), |s| s.to_string());
     let mut line = format!("cannot load the library: {words}");
     if let Some(symbol) = words.split("undefined symbol: ").nth(1) {

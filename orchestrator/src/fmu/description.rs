@@ -6,6 +6,9 @@
 //! `Annotations`, `VendorAnnotations`, unknown capability flags and attributes (e.g.
 //! `canHandleMultipleSetPerTimeInstant`) are skipped.
 
+mod fmi3;
+
+pub use fmi3::{Fmi3Type, Fmi3Value};
 use quick_xml::XmlVersion;
 use quick_xml::events::{BytesStart, Event};
 use std::collections::HashMap;
@@ -15,12 +18,15 @@ use std::collections::HashMap;
 pub struct ModelDescription {
     pub fmi_version: String,
     pub model_name: String,
+    /// The `guid` (FMI 2.0) or the `instantiationToken` (FMI 3.0).
     pub guid: String,
     pub description: Option<String>,
     pub generation_tool: Option<String>,
     pub number_of_event_indicators: usize,
     pub co_simulation: Option<Interface>,
     pub model_exchange: Option<Interface>,
+    /// FMI 3.0: a `ScheduledExecution` interface is declared (fmusyn does not run it).
+    pub scheduled_execution: bool,
     pub default_experiment: DefaultExperiment,
     pub variables: Vec<ScalarVariable>,
     /// Indices into `variables` (0-based) of `ModelStructure/Outputs`.
@@ -31,6 +37,10 @@ pub struct ModelDescription {
     pub enumerations: HashMap<String, Vec<(String, i32)>>,
     /// The `SimpleType` being read (its items go here).
     current_type: Option<String>,
+    /// FMI 3.0: the variables as declared, before arrays are expanded.
+    fmi3: Vec<fmi3::Declared>,
+    /// FMI 3.0: the model structure by value reference.
+    structure3: fmi3::Structure,
 }
 
 /// A Co-Simulation or Model Exchange element: the library name and its flags.
@@ -86,9 +96,23 @@ pub struct ScalarVariable {
     pub derivative: Option<usize>,
     /// The `declaredType` of the type element (an enumeration's type, for example).
     pub declared_type: Option<String>,
+    /// FMI 3.0: the exact type and where the value is (an array element's array).
+    pub fmi3: Option<Fmi3Value>,
 }
 
 impl ScalarVariable {
+    /// The type's name as the model description spells it (`Real`, `Float32`, ...).
+    pub fn type_name(&self) -> &'static str {
+        match (self.fmi3, self.var_type) {
+            (Some(v), _) => v.ty.name(),
+            (None, VarType::Real) => "Real",
+            (None, VarType::Integer) => "Integer",
+            (None, VarType::Boolean) => "Boolean",
+            (None, VarType::String) => "String",
+            (None, VarType::Enumeration) => "Enumeration",
+        }
+    }
+
     /// The start value as a real, for Real variables that have one.
     pub fn start_real(&self) -> Option<f64> {
         self.start.as_deref().and_then(|s| s.trim().parse().ok())
@@ -149,7 +173,11 @@ impl ModelDescription {
             let parent = stack.last().map(String::as_str);
             let in_annotations = stack.iter().any(|s| s.ends_with("Annotations"));
             if !in_annotations {
-                md.element(&name, parent, &attrs, &stack, &mut saw_root)?;
+                if saw_root && md.fmi_version.trim().starts_with("3.") {
+                    md.element3(&name, parent, &attrs, &stack)?;
+                } else {
+                    md.element(&name, parent, &attrs, &stack, &mut saw_root)?;
+                }
             }
             if !empty {
                 stack.push(name);
@@ -161,6 +189,9 @@ impl ModelDescription {
         if !stack.is_empty() {
             return Err(format!("unclosed element <{}>", stack.join("><")));
         }
+        if md.fmi_version.trim().starts_with("3.") {
+            md.finish3()?;
+        }
         let mut names = std::collections::HashSet::with_capacity(md.variables.len());
         if let Some(v) = md.variables.iter().find(|v| !names.insert(v.name.as_str())) {
             return Err(format!(
@@ -169,6 +200,24 @@ impl ModelDescription {
             ));
         }
         Ok(md)
+    }
+
+    /// An `Item` of the enumeration type being read.
+    fn enumeration_item(&mut self, a: &HashMap<String, String>) -> Result<(), String> {
+        let type_name = (self.current_type.clone()).ok_or("an enumeration Item outside its type")?;
+        let item = (a.get("name").cloned())
+            .ok_or_else(|| format!("an Item of enumeration '{type_name}' has no name"))?;
+        let value = a
+            .get("value")
+            .and_then(|v| v.trim().parse::<i32>().ok())
+            .ok_or_else(|| {
+                format!("Item '{item}' of enumeration '{type_name}' has no 32-bit integer value")
+            })?;
+        self.enumerations
+            .entry(type_name)
+            .or_default()
+            .push((item, value));
+        Ok(())
     }
 
     fn element(
@@ -194,7 +243,12 @@ impl ModelDescription {
                 *saw_root = true;
                 self.fmi_version = get("fmiVersion").ok_or("fmiModelDescription has no fmiVersion")?;
                 self.model_name = get("modelName").unwrap_or_default();
-                self.guid = get("guid").unwrap_or_default();
+                let token = if self.fmi_version.trim().starts_with("3.") {
+                    "instantiationToken"
+                } else {
+                    "guid"
+                };
+                self.guid = get(token).unwrap_or_default();
                 self.description = get("description");
                 self.generation_tool = get("generationTool");
                 self.number_of_event_indicators = match a.get("numberOfEventIndicators") {
@@ -257,6 +311,7 @@ impl ModelDescription {
                     nominal: None,
                     derivative: None,
                     declared_type: None,
+                    fmi3: None,
                 });
             }
             ("Real" | "Integer" | "Boolean" | "String" | "Enumeration", Some("ScalarVariable")) => {
@@ -290,22 +345,7 @@ impl ModelDescription {
                 self.current_type = get("name");
             }
             ("Item", Some("Enumeration")) if stack.iter().any(|s| s == "TypeDefinitions") => {
-                let type_name = self
-                    .current_type
-                    .clone()
-                    .ok_or("an enumeration Item outside a SimpleType")?;
-                let item =
-                    get("name").ok_or_else(|| format!("an Item of enumeration '{type_name}' has no name"))?;
-                let value = a
-                    .get("value")
-                    .and_then(|v| v.trim().parse::<i32>().ok())
-                    .ok_or_else(|| {
-                        format!("Item '{item}' of enumeration '{type_name}' has no integer value")
-                    })?;
-                self.enumerations
-                    .entry(type_name)
-                    .or_default()
-                    .push((item, value));
+                self.enumeration_item(a)?;
             }
             ("Unknown", Some(section @ ("Outputs" | "Derivatives")))
                 if stack.iter().any(|s| s == "ModelStructure") =>

@@ -1,7 +1,10 @@
 //! A safe, `Send` FMU instance: every call checks its status and turns a failure into an
 //! [`FmuError`] that carries the FMU's log.
 
+pub(super) mod fmi3;
+
 use super::binding::{Binding, CallbackFunctions, Component, EventInfo, Kind, RawStatus};
+use super::binding3::Binding3;
 use super::error::{FmuError, Status};
 use super::log::{LogSink, fmusyn_logger};
 use std::ffi::{CString, c_void};
@@ -25,17 +28,27 @@ unsafe extern "C" {
     fn libc_free(p: *mut c_void);
 }
 
+/// The functions an instance calls: an FMI 2.0 or an FMI 3.0 library.
+pub(super) enum Api {
+    V2(Arc<Binding>),
+    /// With where each value reference's value is (array elements have their own).
+    V3(Arc<Binding3>, Arc<fmi3::Slots>),
+}
+
 /// One instantiated FMU.
 pub struct Instance {
     label: Arc<str>,
-    binding: Arc<Binding>,
+    api: Api,
     component: Component,
     kind: Kind,
-    /// The FMU may keep pointers to both until it is freed.
-    _callbacks: Box<CallbackFunctions>,
+    /// The FMU may keep pointers to both until it is freed (FMI 2.0).
+    _callbacks: Option<Box<CallbackFunctions>>,
     sink: Box<LogSink>,
     live: Arc<AtomicUsize>,
     time: f64,
+    /// The stop time of `setup_experiment` (FMI 3.0 passes it on entering
+    /// initialization).
+    stop: Option<f64>,
 }
 
 // SAFETY: an FMU instance may be used from any thread as long as calls on it are not
@@ -60,6 +73,7 @@ pub struct EventUpdate {
 }
 
 impl Instance {
+    /// Instantiates through an FMI 2.0 library.
     pub(super) fn new(
         label: Arc<str>,
         binding: Arc<Binding>,
@@ -109,14 +123,28 @@ impl Instance {
         live.fetch_add(1, Ordering::SeqCst);
         Ok(Instance {
             label,
-            binding,
+            api: Api::V2(binding),
             component,
             kind,
-            _callbacks: callbacks,
+            _callbacks: Some(callbacks),
             sink,
             live,
             time: 0.0,
+            stop: None,
         })
+    }
+
+    /// The FMI 2.0 functions; only called where [`Instance::is_fmi3`] is false.
+    fn b2(&self) -> &Binding {
+        match &self.api {
+            Api::V2(b) => b,
+            Api::V3(..) => unreachable!("an FMI 2.0 call on an FMI 3.0 instance"),
+        }
+    }
+
+    /// Whether the FMU is an FMI 3.0 one.
+    fn is_fmi3(&self) -> bool {
+        matches!(self.api, Api::V3(..))
     }
 
     /// The FMU file name, for messages.
@@ -164,9 +192,12 @@ impl Instance {
 
     /// `fmi2SetDebugLogging` for all categories.
     pub fn set_debug_logging(&mut self, on: bool) -> Result<(), FmuError> {
+        if self.is_fmi3() {
+            return self.set_debug_logging3(on);
+        }
         // SAFETY: `component` is live; zero categories means all.
         self.invoke("fmi2SetDebugLogging", false, || unsafe {
-            (self.binding.common.set_debug_logging)(self.component, on as i32, 0, std::ptr::null())
+            (self.b2().common.set_debug_logging)(self.component, on as i32, 0, std::ptr::null())
         })
         .map(drop)
     }
@@ -174,9 +205,13 @@ impl Instance {
     /// `fmi2SetupExperiment`.
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<(), FmuError> {
         self.time = start;
+        self.stop = stop;
+        if self.is_fmi3() {
+            return Ok(());
+        }
         // SAFETY: `component` is live.
         self.invoke("fmi2SetupExperiment", false, || unsafe {
-            (self.binding.common.setup_experiment)(
+            (self.b2().common.setup_experiment)(
                 self.component,
                 0,
                 0.0,
@@ -190,36 +225,48 @@ impl Instance {
 
     /// `fmi2EnterInitializationMode`.
     pub fn enter_initialization_mode(&mut self) -> Result<(), FmuError> {
+        if self.is_fmi3() {
+            return self.enter_initialization_mode3();
+        }
         // SAFETY: `component` is live.
         self.invoke("fmi2EnterInitializationMode", false, || unsafe {
-            (self.binding.common.enter_initialization_mode)(self.component)
+            (self.b2().common.enter_initialization_mode)(self.component)
         })
         .map(drop)
     }
 
     /// `fmi2ExitInitializationMode`.
     pub fn exit_initialization_mode(&mut self) -> Result<(), FmuError> {
+        if self.is_fmi3() {
+            return self.exit_initialization_mode3();
+        }
         // SAFETY: `component` is live.
         self.invoke("fmi2ExitInitializationMode", false, || unsafe {
-            (self.binding.common.exit_initialization_mode)(self.component)
+            (self.b2().common.exit_initialization_mode)(self.component)
         })
         .map(drop)
     }
 
     /// `fmi2Terminate`.
     pub fn terminate(&mut self) -> Result<(), FmuError> {
+        if self.is_fmi3() {
+            return self.terminate3();
+        }
         // SAFETY: `component` is live.
         self.invoke("fmi2Terminate", true, || unsafe {
-            (self.binding.common.terminate)(self.component)
+            (self.b2().common.terminate)(self.component)
         })
         .map(drop)
     }
 
     /// `fmi2Reset`: back to the instantiated state, for reuse without a new instance.
     pub fn reset(&mut self) -> Result<(), FmuError> {
+        if self.is_fmi3() {
+            return self.reset3();
+        }
         // SAFETY: `component` is live.
         let reset = self.invoke("fmi2Reset", false, || unsafe {
-            (self.binding.common.reset)(self.component)
+            (self.b2().common.reset)(self.component)
         });
         self.time = 0.0;
         reset.map(drop)
@@ -227,10 +274,13 @@ impl Instance {
 
     /// `fmi2GetReal`.
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), FmuError> {
+        if self.is_fmi3() {
+            return self.get_real3(vrs, values);
+        }
         assert_eq!(vrs.len(), values.len());
         // SAFETY: both buffers have `vrs.len()` elements.
         self.invoke("fmi2GetReal", true, || unsafe {
-            (self.binding.common.get_real)(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
+            (self.b2().common.get_real)(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
         })
         .map(drop)
     }
@@ -243,11 +293,14 @@ impl Instance {
         dv_known: &[f64],
         dv_unknown: &mut [f64],
     ) -> Result<(), FmuError> {
+        if self.is_fmi3() {
+            return self.get_directional_derivative3();
+        }
         assert_eq!(knowns.len(), dv_known.len());
         assert_eq!(unknowns.len(), dv_unknown.len());
         // SAFETY: each buffer has the length passed beside it.
         self.invoke("fmi2GetDirectionalDerivative", true, || unsafe {
-            (self.binding.common.get_directional_derivative)(
+            (self.b2().common.get_directional_derivative)(
                 self.component,
                 unknowns.as_ptr(),
                 unknowns.len(),
@@ -262,41 +315,67 @@ impl Instance {
 
     /// `fmi2SetReal`.
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmuError> {
+        if self.is_fmi3() {
+            return self.set_real3(vrs, values);
+        }
         assert_eq!(vrs.len(), values.len());
         // SAFETY: both buffers have `vrs.len()` elements.
         self.invoke("fmi2SetReal", true, || unsafe {
-            (self.binding.common.set_real)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
+            (self.b2().common.set_real)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
         })
         .map(drop)
     }
 
-    /// `fmi2SetInteger`.
-    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), FmuError> {
+    /// `fmi2SetInteger` (also for Enumerations); a value outside the 32-bit range of FMI
+    /// 2.0 is an error.
+    pub fn set_integer(&mut self, vrs: &[u32], values: &[i64]) -> Result<(), FmuError> {
+        if self.is_fmi3() {
+            return self.set_integer3(vrs, values);
+        }
         assert_eq!(vrs.len(), values.len());
+        let values = values
+            .iter()
+            .map(|&x| {
+                i32::try_from(x).map_err(|_| FmuError::Variable {
+                    fmu: self.label.to_string(),
+                    reason: format!("{x} is outside the 32-bit range of an FMI 2.0 Integer"),
+                })
+            })
+            .collect::<Result<Vec<i32>, _>>()?;
         // SAFETY: both buffers have `vrs.len()` elements.
         self.invoke("fmi2SetInteger", true, || unsafe {
-            (self.binding.common.set_integer)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
+            (self.b2().common.set_integer)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
         })
         .map(drop)
     }
 
     /// `fmi2GetInteger` (also for Enumerations).
-    pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<(), FmuError> {
+    pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i64]) -> Result<(), FmuError> {
+        if self.is_fmi3() {
+            return self.get_integer3(vrs, values);
+        }
         assert_eq!(vrs.len(), values.len());
+        let mut raw = vec![0; vrs.len()];
         // SAFETY: both buffers have `vrs.len()` elements.
         self.invoke("fmi2GetInteger", true, || unsafe {
-            (self.binding.common.get_integer)(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
-        })
-        .map(drop)
+            (self.b2().common.get_integer)(self.component, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr())
+        })?;
+        for (v, r) in values.iter_mut().zip(raw) {
+            *v = i64::from(r);
+        }
+        Ok(())
     }
 
     /// `fmi2GetBoolean`.
     pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<(), FmuError> {
+        if self.is_fmi3() {
+            return self.get_boolean3(vrs, values);
+        }
         assert_eq!(vrs.len(), values.len());
         let mut raw = vec![0; vrs.len()];
         // SAFETY: both buffers have `vrs.len()` elements.
         self.invoke("fmi2GetBoolean", true, || unsafe {
-            (self.binding.common.get_boolean)(self.component, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr())
+            (self.b2().common.get_boolean)(self.component, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr())
         })?;
         for (v, r) in values.iter_mut().zip(raw) {
             *v = r != 0;
@@ -307,10 +386,13 @@ impl Instance {
     /// `fmi2GetString`: the strings copied out (the FMU owns its buffers only until the
     /// next call). Text that is not UTF-8 is converted lossily.
     pub fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>, FmuError> {
+        if self.is_fmi3() {
+            return self.get_string3(vrs);
+        }
         let mut raw: Vec<*const std::ffi::c_char> = vec![std::ptr::null(); vrs.len()];
         // SAFETY: both buffers have `vrs.len()` elements.
         self.invoke("fmi2GetString", true, || unsafe {
-            (self.binding.common.get_string)(self.component, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr())
+            (self.b2().common.get_string)(self.component, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr())
         })?;
         Ok(raw
             .into_iter()
@@ -330,6 +412,9 @@ impl Instance {
 
     /// `fmi2SetString`.
     pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Result<(), FmuError> {
+        if self.is_fmi3() {
+            return self.set_string3(vrs, values);
+        }
         assert_eq!(vrs.len(), values.len());
         let owned = values
             .iter()
@@ -343,30 +428,30 @@ impl Instance {
         let ptrs: Vec<*const std::ffi::c_char> = owned.iter().map(|c| c.as_ptr()).collect();
         // SAFETY: both buffers have `vrs.len()` elements; the strings outlive the call.
         self.invoke("fmi2SetString", true, || unsafe {
-            (self.binding.common.set_string)(self.component, vrs.as_ptr(), vrs.len(), ptrs.as_ptr())
+            (self.b2().common.set_string)(self.component, vrs.as_ptr(), vrs.len(), ptrs.as_ptr())
         })
         .map(drop)
     }
 
     /// `fmi2SetBoolean`.
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), FmuError> {
+        if self.is_fmi3() {
+            return self.set_boolean3(vrs, values);
+        }
         let values: Vec<i32> = values.iter().map(|&b| b as i32).collect();
         // SAFETY: both buffers have `vrs.len()` elements.
         self.invoke("fmi2SetBoolean", true, || unsafe {
-            (self.binding.common.set_boolean)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
+            (self.b2().common.set_boolean)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
         })
         .map(drop)
     }
 
     fn cs(&self) -> &super::binding::CoSimulation {
-        self.binding
-            .cs
-            .as_ref()
-            .expect("instance created for Co-Simulation")
+        self.b2().cs.as_ref().expect("instance created for Co-Simulation")
     }
 
     fn me(&self) -> &super::binding::ModelExchange {
-        self.binding
+        self.b2()
             .me
             .as_ref()
             .expect("instance created for Model Exchange")
@@ -374,6 +459,9 @@ impl Instance {
 
     /// `fmi2DoStep` from the current time over `h` (Co-Simulation).
     pub fn do_step(&mut self, h: f64) -> Result<(), FmuError> {
+        if self.is_fmi3() {
+            return self.do_step3(h);
+        }
         debug_assert_eq!(self.kind, Kind::CoSimulation);
         // SAFETY: `component` is live.
         self.invoke("fmi2DoStep", true, || unsafe {
@@ -390,6 +478,9 @@ impl Instance {
 
     /// `fmi2EnterEventMode` (Model Exchange).
     pub fn enter_event_mode(&mut self) -> Result<(), FmuError> {
+        if self.is_fmi3() {
+            return self.enter_event_mode3();
+        }
         // SAFETY: `component` is live.
         self.invoke("fmi2EnterEventMode", true, || unsafe {
             (self.me().enter_event_mode)(self.component)
@@ -400,6 +491,9 @@ impl Instance {
     /// Runs `fmi2NewDiscreteStates` until no new iteration is needed (Model Exchange,
     /// in Event Mode) and sums up what the rounds reported.
     pub fn update_discrete_states(&mut self) -> Result<EventUpdate, FmuError> {
+        if self.is_fmi3() {
+            return self.update_discrete_states3();
+        }
         let mut update = EventUpdate::default();
         for _ in 0..MAX_EVENT_ITERATIONS {
             let mut info = EventInfo::default();
@@ -426,6 +520,9 @@ impl Instance {
 
     /// `fmi2SetTime` (Model Exchange).
     pub fn set_time(&mut self, t: f64) -> Result<(), FmuError> {
+        if self.is_fmi3() {
+            return self.set_time3(t);
+        }
         self.time = t;
         // SAFETY: `component` is live.
         self.invoke("fmi2SetTime", true, || unsafe {
@@ -436,6 +533,9 @@ impl Instance {
 
     /// `fmi2GetEventIndicators` (Model Exchange).
     pub fn get_event_indicators(&mut self, z: &mut [f64]) -> Result<(), FmuError> {
+        if self.is_fmi3() {
+            return self.get_event_indicators3(z);
+        }
         // SAFETY: `z` has `z.len()` elements.
         self.invoke("fmi2GetEventIndicators", true, || unsafe {
             (self.me().get_event_indicators)(self.component, z.as_mut_ptr(), z.len())
@@ -445,6 +545,9 @@ impl Instance {
 
     /// `fmi2GetNominalsOfContinuousStates` (Model Exchange).
     pub fn get_nominals(&mut self, nominals: &mut [f64]) -> Result<(), FmuError> {
+        if self.is_fmi3() {
+            return self.get_nominals3(nominals);
+        }
         // SAFETY: `nominals` has `nominals.len()` elements.
         self.invoke("fmi2GetNominalsOfContinuousStates", true, || unsafe {
             (self.me().get_nominals_of_continuous_states)(
@@ -459,6 +562,9 @@ impl Instance {
     /// `fmi2CompletedIntegratorStep` after an accepted step (Model Exchange): whether the
     /// FMU asks for Event Mode, and whether it asks to end the simulation.
     pub fn completed_integrator_step(&mut self) -> Result<(bool, bool), FmuError> {
+        if self.is_fmi3() {
+            return self.completed_integrator_step3();
+        }
         let (mut enter_event_mode, mut terminate) = (0, 0);
         // SAFETY: both out-parameters are valid; no FMU state was set before the step.
         self.invoke("fmi2CompletedIntegratorStep", true, || unsafe {
@@ -469,6 +575,9 @@ impl Instance {
 
     /// `fmi2EnterContinuousTimeMode` (Model Exchange).
     pub fn enter_continuous_time_mode(&mut self) -> Result<(), FmuError> {
+        if self.is_fmi3() {
+            return self.enter_continuous_time_mode3();
+        }
         // SAFETY: `component` is live.
         self.invoke("fmi2EnterContinuousTimeMode", true, || unsafe {
             (self.me().enter_continuous_time_mode)(self.component)
@@ -478,6 +587,9 @@ impl Instance {
 
     /// `fmi2GetContinuousStates` (Model Exchange).
     pub fn get_continuous_states(&mut self, x: &mut [f64]) -> Result<(), FmuError> {
+        if self.is_fmi3() {
+            return self.get_continuous_states3(x);
+        }
         // SAFETY: `x` has `x.len()` elements.
         self.invoke("fmi2GetContinuousStates", true, || unsafe {
             (self.me().get_continuous_states)(self.component, x.as_mut_ptr(), x.len())
@@ -487,6 +599,9 @@ impl Instance {
 
     /// `fmi2SetContinuousStates` (Model Exchange).
     pub fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), FmuError> {
+        if self.is_fmi3() {
+            return self.set_continuous_states3(x);
+        }
         // SAFETY: `x` has `x.len()` elements.
         self.invoke("fmi2SetContinuousStates", true, || unsafe {
             (self.me().set_continuous_states)(self.component, x.as_ptr(), x.len())
@@ -496,6 +611,9 @@ impl Instance {
 
     /// `fmi2GetDerivatives` (Model Exchange).
     pub fn get_derivatives(&mut self, dx: &mut [f64]) -> Result<(), FmuError> {
+        if self.is_fmi3() {
+            return self.get_derivatives3(dx);
+        }
         // SAFETY: `dx` has `dx.len()` elements.
         self.invoke("fmi2GetDerivatives", true, || unsafe {
             (self.me().get_derivatives)(self.component, dx.as_mut_ptr(), dx.len())
@@ -507,9 +625,14 @@ impl Instance {
 impl Drop for Instance {
     fn drop(&mut self) {
         // SAFETY: `component` is live and freed exactly once, here.
-        self.call("fmi2FreeInstance", || unsafe {
-            (self.binding.common.free_instance)(self.component)
-        });
+        match &self.api {
+            Api::V2(b) => self.call("fmi2FreeInstance", || unsafe {
+                (b.common.free_instance)(self.component)
+            }),
+            Api::V3(b, _) => self.call("fmi3FreeInstance", || unsafe {
+                (b.common.free_instance)(self.component)
+            }),
+        }
         self.live.fetch_sub(1, Ordering::SeqCst);
     }
 }

@@ -1,8 +1,11 @@
-//! Loading FMI 2.0 FMUs at run time: unpack, parse the model description, load the
-//! library, instantiate. This module is the only place that calls foreign code.
+//! Loading FMI 2.0 and FMI 3.0 FMUs at run time: unpack, parse the model description,
+//! load the library, instantiate. This module is the only place that calls foreign code.
 
+#[macro_use]
+mod fn_table;
 mod archive;
 mod binding;
+mod binding3;
 pub mod description;
 mod error;
 pub mod foreign;
@@ -11,17 +14,29 @@ mod log;
 
 pub use archive::remove_all as remove_unpacked;
 pub use binding::Kind;
-pub use description::{ModelDescription, ScalarVariable, VarType};
+pub use description::{Fmi3Type, Fmi3Value, ModelDescription, ScalarVariable, VarType};
 pub use error::{FmuError, Status};
 pub use instance::{EventUpdate, Instance, MAX_EVENT_ITERATIONS};
 
 use binding::Binding;
+use binding3::Binding3;
+use instance::fmi3::Slots;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
 
-/// The platform directory of the binaries this build loads.
+/// The platform directory of the FMI 2.0 binaries this build loads.
 pub const PLATFORM: &str = "linux64";
+
+/// The platform directory of the FMI 3.0 binaries this build loads.
+pub const PLATFORM3: &str = "x86_64-linux";
+
+/// A loaded library of either version.
+#[derive(Clone)]
+enum Loaded {
+    V2(Arc<Binding>),
+    V3(Arc<Binding3>),
+}
 
 /// Where the unpacked files are.
 enum Unpacked {
@@ -47,8 +62,10 @@ pub struct Fmu {
     label: Arc<str>,
     dir: Unpacked,
     description: ModelDescription,
-    cs: OnceLock<Arc<Binding>>,
-    me: OnceLock<Arc<Binding>>,
+    /// FMI 3.0: where each value reference's value is; `None` for FMI 2.0.
+    slots: Option<Arc<Slots>>,
+    cs: OnceLock<Loaded>,
+    me: OnceLock<Loaded>,
     load_lock: Mutex<()>,
     live: Arc<AtomicUsize>,
 }
@@ -111,16 +128,20 @@ impl Fmu {
             return Err(desc_err("not UTF-8 text".into()));
         }
         let description = ModelDescription::parse_reader(open()?).map_err(desc_err)?;
-        if description.fmi_version.trim() != "2.0" {
+        let version = description.fmi_version.trim();
+        let fmi3 = version == "3.0" || version.starts_with("3.0.");
+        if version != "2.0" && !fmi3 {
             return Err(desc_err(format!(
-                "fmiVersion is \"{}\"; only FMI 2.0 is supported",
+                "fmiVersion is \"{}\"; fmusyn runs FMI 2.0 and 3.0",
                 description.fmi_version
             )));
         }
         if description.co_simulation.is_none() && description.model_exchange.is_none() {
-            return Err(desc_err(
-                "neither CoSimulation nor ModelExchange is declared".into(),
-            ));
+            return Err(desc_err(if description.scheduled_execution {
+                "only ScheduledExecution is declared: fmusyn runs Co-Simulation and Model Exchange, not Scheduled Execution".into()
+            } else {
+                "neither CoSimulation nor ModelExchange is declared".to_owned()
+            }));
         }
         for iface in [&description.co_simulation, &description.model_exchange]
             .into_iter()
@@ -129,14 +150,23 @@ impl Fmu {
             check_model_identifier(&iface.model_identifier).map_err(desc_err)?;
         }
         if description.guid.trim().is_empty() {
-            return Err(desc_err("the guid attribute is missing or empty".into()));
+            let attribute = if fmi3 { "instantiationToken" } else { "guid" };
+            return Err(desc_err(format!("the {attribute} attribute is missing or empty")));
         }
+        let slots = fmi3.then(|| {
+            Arc::new(
+                (description.variables.iter())
+                    .filter_map(|v| Some((v.value_reference, (v.fmi3?, v.name.as_str().into()))))
+                    .collect(),
+            )
+        });
         let label: Arc<str> = path.display().to_string().into();
         Ok(Fmu {
             path,
             label,
             dir,
             description,
+            slots,
             cs: OnceLock::new(),
             me: OnceLock::new(),
             load_lock: Mutex::new(()),
@@ -159,7 +189,7 @@ impl Fmu {
         &self.description
     }
 
-    fn binding(&self, kind: Kind) -> Result<Arc<Binding>, FmuError> {
+    fn binding(&self, kind: Kind) -> Result<Loaded, FmuError> {
         let (cell, iface) = match kind {
             Kind::CoSimulation => (&self.cs, &self.description.co_simulation),
             Kind::ModelExchange => (&self.me, &self.description.model_exchange),
@@ -178,7 +208,8 @@ impl Fmu {
         if let Some(b) = cell.get() {
             return Ok(b.clone());
         }
-        let rel = format!("binaries/{PLATFORM}/{}.so", iface.model_identifier);
+        let platform = if self.slots.is_some() { PLATFORM3 } else { PLATFORM };
+        let rel = format!("binaries/{platform}/{}.so", iface.model_identifier);
         let lib = self.dir.path().join(&rel);
         if !lib.is_file() {
             let found: Vec<String> = std::fs::read_dir(self.dir.path().join("binaries"))
@@ -205,17 +236,33 @@ impl Fmu {
         if !inside {
             return Err(lib_err(format!("{rel} resolves outside the unpacked archive")));
         }
-        let binding = Binding::load(&lib, kind).map_err(|e| lib_err(format!("{rel}: {e}")))?;
-        // SAFETY: fmi2GetVersion takes no arguments and returns a static string.
-        let version = unsafe { std::ffi::CStr::from_ptr((binding.common.get_version)()) };
-        if version.to_bytes() != b"2.0" {
+        let (loaded, version, function) = if self.slots.is_some() {
+            let binding = Binding3::load(&lib, kind).map_err(|e| lib_err(format!("{rel}: {e}")))?;
+            // SAFETY: fmi3GetVersion takes no arguments and returns a static string.
+            let version = unsafe { std::ffi::CStr::from_ptr((binding.common.get_version)()) }.to_owned();
+            (Loaded::V3(Arc::new(binding)), version, "fmi3GetVersion")
+        } else {
+            let binding = Binding::load(&lib, kind).map_err(|e| lib_err(format!("{rel}: {e}")))?;
+            // SAFETY: fmi2GetVersion takes no arguments and returns a static string.
+            let version = unsafe { std::ffi::CStr::from_ptr((binding.common.get_version)()) }.to_owned();
+            (Loaded::V2(Arc::new(binding)), version, "fmi2GetVersion")
+        };
+        let matches = match loaded {
+            Loaded::V2(_) => version.to_bytes() == b"2.0",
+            Loaded::V3(_) => version.to_bytes().starts_with(b"3."),
+        };
+        if !matches {
+            let expected = if matches!(loaded, Loaded::V2(_)) {
+                "\"2.0\""
+            } else {
+                "\"3.x\""
+            };
             return Err(lib_err(format!(
-                "{rel}: fmi2GetVersion returns {version:?}, not \"2.0\""
+                "{rel}: {function} returns {version:?}, not {expected}"
             )));
         }
-        let binding = Arc::new(binding);
-        let _ = cell.set(binding.clone());
-        Ok(binding)
+        let _ = cell.set(loaded.clone());
+        Ok(loaded)
     }
 
     /// Creates an instance for `kind`. Respects `canBeInstantiatedOnlyOncePerProcess`.
@@ -232,16 +279,29 @@ impl Fmu {
                 reason: "canBeInstantiatedOnlyOncePerProcess is set and an instance exists already".into(),
             });
         }
-        let resources = format!("file://{}/resources", self.dir.path().display());
-        Instance::new(
-            self.label.clone(),
-            binding,
-            kind,
-            name,
-            &self.description.guid,
-            &resources,
-            self.live.clone(),
-        )
+        let resources = self.dir.path().join("resources");
+        match (binding, &self.slots) {
+            (Loaded::V2(binding), _) => Instance::new(
+                self.label.clone(),
+                binding,
+                kind,
+                name,
+                &self.description.guid,
+                &format!("file://{}", resources.display()),
+                self.live.clone(),
+            ),
+            (Loaded::V3(binding), Some(slots)) => Instance::new3(
+                self.label.clone(),
+                binding,
+                slots.clone(),
+                kind,
+                name,
+                &self.description.guid,
+                &resources.display().to_string(),
+                self.live.clone(),
+            ),
+            (Loaded::V3(_), None) => unreachable!("an FMI 3.0 library is loaded only with its slots"),
+        }
     }
 }
 

@@ -668,7 +668,7 @@ impl Stepper for Integrator<'_> {
         }
         Ok(())
     }
-    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), FmuError> {
+    fn set_integer(&mut self, vrs: &[u32], values: &[i64]) -> Result<(), FmuError> {
         let mut old = vec![0; vrs.len()];
         self.inst.get_integer(vrs, &mut old)?;
         if old != values {
@@ -694,7 +694,7 @@ impl Stepper for Integrator<'_> {
         }
         Ok(())
     }
-    fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<(), FmuError> {
+    fn get_integer(&mut self, vrs: &[u32], values: &mut [i64]) -> Result<(), FmuError> {
         self.inst.get_integer(vrs, values)
     }
     fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<(), FmuError> {
