@@ -80,11 +80,15 @@ impl Jacobians {
     /// Directional derivatives where the FMU's Model Exchange interface provides them,
     /// else central differences.
     pub fn best(md: &ModelDescription) -> Self {
-        match md
-            .model_exchange
-            .as_ref()
-            .is_some_and(|me| me.flag("providesDirectionalDerivative"))
-        {
+        // FMI 3.0 spells the flag in the plural, and its call is used on Float64 scalars.
+        let provided = md.model_exchange.as_ref().is_some_and(|me| {
+            me.flag("providesDirectionalDerivative") || me.flag("providesDirectionalDerivatives")
+        });
+        let scalar = |v: &crate::fmu::ScalarVariable| {
+            v.fmi3
+                .is_none_or(|f| f.elements == 1 && f.ty != crate::fmu::Fmi3Type::Float32)
+        };
+        match provided && md.variables.iter().all(scalar) {
             true => Jacobians::Directional,
             false => Jacobians::CentralDifferences,
         }

@@ -63,6 +63,12 @@ pub fn fmu(name: &str) -> PathBuf {
     target().join("fmu").join(format!("{name}.fmu"))
 }
 
+/// Path of the FMI 3.0 form of a built plant FMU, e.g. `fmu3("Launcher")`.
+pub fn fmu3(name: &str) -> PathBuf {
+    ensure_built();
+    target().join("fmu3").join(format!("{name}.fmu"))
+}
+
 /// The JSON file at `path` (a result, a checkpoint), parsed.
 pub fn json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
@@ -296,6 +302,13 @@ hard = true
 upper = [[0.0, 3.0]]
 lower = [[0.0, -3.0]]
 "#;
+
+/// [`LAG_PI_PROBLEM`] with `trust = "halve"`: its early steps go far enough to take the
+/// control above 1.2, where the misbehaving C lags (`CRASH_ABOVE`, `HANG_ABOVE`,
+/// `EXIT_ABOVE`) misbehave, whatever the default trust rule does.
+pub fn lag_pi_problem_halving() -> String {
+    format!("{LAG_PI_PROBLEM}\n[options]\ntrust = \"halve\"\n")
+}
 
 /// The text of the bundled problem file `relative` (from the workspace root), its FMU
 /// path `../../../target/fmu/<fmu>.fmu` pointed at the FMU the tests built and its tables

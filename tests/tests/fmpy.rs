@@ -1,7 +1,7 @@
-//! Conformance with FMPy: every plant FMU validates, and FMPy and fmusyn simulate the
-//! same FMU, start values and inputs to the same numbers.
+//! Conformance with FMPy: every plant FMU validates (FMI 2.0 and FMI 3.0), and FMPy and
+//! fmusyn simulate the same FMU, start values and inputs to the same numbers.
 
-use fmusyn_tests::{fmpy_simulate, fmu, fmusyn, python};
+use fmusyn_tests::{fmpy_simulate, fmu, fmu3, fmusyn, python};
 use orchestrator::trajectory::Trajectory;
 use std::process::Command;
 
@@ -10,9 +10,9 @@ fn fmpy_cli() -> std::path::PathBuf {
 }
 
 #[test]
-fn every_plant_fmu_passes_fmpy_validate() {
-    for plant in fmu_pack::PLANTS {
-        let path = fmu(plant.identifier);
+fn every_plant_fmu_passes_fmpy_validate_as_fmi2_and_as_fmi3() {
+    let both = |p: &fmu_pack::Plant| [fmu(p.identifier), fmu3(p.identifier)];
+    for path in fmu_pack::PLANTS.iter().flat_map(both) {
         let out = Command::new(fmpy_cli())
             .arg("validate")
             .arg(&path)

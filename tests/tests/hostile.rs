@@ -1,7 +1,9 @@
 //! Hostile FMUs and inputs, round 2: containment of libraries and output files, one run
 //! per output folder, processes that end or are killed, and what the FMU prints.
 
-use fmusyn_tests::{LAG_PI_PROBLEM, fmusyn, fmusyn_binary, json, lag_fmu, workspace, zip_with};
+use fmusyn_tests::{
+    LAG_PI_PROBLEM, fmusyn, fmusyn_binary, json, lag_fmu, lag_pi_problem_halving, workspace, zip_with,
+};
 use std::io::Write;
 use std::path::Path;
 use std::process::{Command, Stdio};
@@ -244,9 +246,8 @@ fn a_second_run_on_one_output_folder_is_refused_and_names_the_holder() {
 
 #[test]
 fn an_fmu_that_calls_exit_fails_the_run_and_keeps_what_was_computed() {
-    // The start's control stays below 1.1; the design's first long steps go above it.
-    let (dir, _) = lag_fmu(&["EXIT_ABOVE=1.1"]);
-    std::fs::write(dir.path().join("pi.toml"), LAG_PI_PROBLEM).unwrap();
+    let (dir, _) = lag_fmu(&["EXIT_ABOVE=1.2"]);
+    std::fs::write(dir.path().join("pi.toml"), lag_pi_problem_halving()).unwrap();
     let o = fmusyn(dir.path(), &["design", "pi.toml", "--out", "out", "--quiet"]);
     one_line_failure(&o, "the FMU ended the process (exit) inside fmi2DoStep");
     let r = json(&dir.path().join("out/result.json"));

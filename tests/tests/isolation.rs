@@ -2,7 +2,10 @@
 //! bit for bit, and an FMU that crashes with a signal or never returns from a step costs
 //! failed line-search trials, logged and reported, not the run.
 
-use fmusyn_tests::{LAG_PI_PROBLEM, fmusyn, fmusyn_binary, json, lag_fmu, launcher_problem, truss_problem};
+use fmusyn_tests::{
+    LAG_PI_PROBLEM, fmusyn, fmusyn_binary, json, lag_fmu, lag_pi_problem_halving, launcher_problem,
+    truss_problem,
+};
 use std::os::unix::process::ExitStatusExt;
 use std::process::{Command, Stdio};
 
@@ -67,7 +70,7 @@ fn a_crashing_fmu_kills_a_worker_not_the_run() {
     // The step segfaults once the control exceeds 1.2, which the unconstrained design
     // needs briefly.
     let (dir, _) = lag_fmu(&["CRASH_ABOVE=1.2"]);
-    std::fs::write(dir.path().join("pi.toml"), LAG_PI_PROBLEM).unwrap();
+    std::fs::write(dir.path().join("pi.toml"), lag_pi_problem_halving()).unwrap();
     let inside = fmusyn(dir.path(), &["design", "pi.toml", "--out", "inside", "--quiet"]);
     assert_eq!(
         inside.status.signal(),
@@ -107,7 +110,7 @@ fn a_crashing_fmu_kills_a_worker_not_the_run() {
 #[test]
 fn a_hanging_fmu_is_killed_after_the_timeout() {
     let (dir, _) = lag_fmu(&["HANG_ABOVE=1.2"]);
-    std::fs::write(dir.path().join("pi.toml"), LAG_PI_PROBLEM).unwrap();
+    std::fs::write(dir.path().join("pi.toml"), lag_pi_problem_halving()).unwrap();
     let args = [
         "design",
         "pi.toml",

@@ -1,6 +1,7 @@
-//! Our plant FMUs under misuse: random call sequences through the raw FMI 2.0 C API, the
-//! way a careless or hostile importer makes them, each checked against an oracle of the
-//! standard's state machine (FMI 2.0, sections 3.2.3 and 4.2.4): calls in the wrong
+//! Our plant FMUs under misuse: random call sequences through the raw FMI 2.0 and FMI 3.0
+//! C APIs, the way a careless or hostile importer makes them, each checked against an
+//! oracle of the standard's state machine (FMI 2.0, sections 3.2.3 and 4.2.4; FMI 3.0,
+//! sections 3.2 and 4.2, the same for these calls): calls in the wrong
 //! state, unknown value references, values of either type through either type's getter
 //! and setter, NaN and out-of-range values, zero, negative, NaN and huge communication
 //! steps, wrong communication points, FMU states set, serialized, corrupted and freed,
@@ -11,7 +12,7 @@
 //! `FMUSYN_MISUSE_SEQUENCES` sets the sequences per FMU (default 300); the same harness
 //! runs under valgrind with `scripts/misuse-valgrind.sh`.
 
-use fmusyn_export::ffi::{Boolean, CallbackFunctions, Component, FmiString, FmuState, Status};
+use fmusyn_export::ffi::{Boolean, CallbackFunctions, Component, FmiString, FmuState, LogMessage3, Status};
 use orchestrator::fmu::{Fmu, ScalarVariable, VarType};
 use rayon::prelude::*;
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
@@ -20,9 +21,15 @@ use std::sync::{Mutex, OnceLock};
 
 type Log = Mutex<Vec<(Status, String)>>;
 
+/// The FMI version a plant library is driven through.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Version {
+    Fmi2,
+    Fmi3,
+}
+
 /// The fmi2 functions the harness calls.
-struct Api {
-    _lib: libloading::Library,
+struct Api2 {
     instantiate: unsafe extern "C" fn(
         FmiString,
         c_int,
@@ -32,12 +39,8 @@ struct Api {
         Boolean,
         Boolean,
     ) -> Component,
-    free_instance: unsafe extern "C" fn(Component),
     setup_experiment: unsafe extern "C" fn(Component, Boolean, f64, f64, Boolean, f64) -> Status,
     enter_init: unsafe extern "C" fn(Component) -> Status,
-    exit_init: unsafe extern "C" fn(Component) -> Status,
-    terminate: unsafe extern "C" fn(Component) -> Status,
-    reset: unsafe extern "C" fn(Component) -> Status,
     get_real: unsafe extern "C" fn(Component, *const u32, usize, *mut f64) -> Status,
     set_real: unsafe extern "C" fn(Component, *const u32, usize, *const f64) -> Status,
     get_integer: unsafe extern "C" fn(Component, *const u32, usize, *mut c_int) -> Status,
@@ -45,48 +48,259 @@ struct Api {
     do_step: unsafe extern "C" fn(Component, f64, f64, Boolean) -> Status,
     cancel_step: unsafe extern "C" fn(Component) -> Status,
     get_status: unsafe extern "C" fn(Component, c_int, *mut Status) -> Status,
+    debug_logging: unsafe extern "C" fn(Component, Boolean, usize, *const FmiString) -> Status,
+}
+
+/// The fmi3 functions the harness calls where they differ from fmi2.
+struct Api3 {
+    instantiate_cs: unsafe extern "C" fn(
+        FmiString,
+        FmiString,
+        FmiString,
+        bool,
+        bool,
+        bool,
+        bool,
+        *const u32,
+        usize,
+        *mut c_void,
+        LogMessage3,
+        *const c_void,
+    ) -> Component,
+    instantiate_me: unsafe extern "C" fn(
+        FmiString,
+        FmiString,
+        FmiString,
+        bool,
+        bool,
+        *mut c_void,
+        LogMessage3,
+    ) -> Component,
+    enter_init: unsafe extern "C" fn(Component, bool, f64, f64, bool, f64) -> Status,
+    get_float64: unsafe extern "C" fn(Component, *const u32, usize, *mut f64, usize) -> Status,
+    set_float64: unsafe extern "C" fn(Component, *const u32, usize, *const f64, usize) -> Status,
+    get_int32: unsafe extern "C" fn(Component, *const u32, usize, *mut i32, usize) -> Status,
+    set_int32: unsafe extern "C" fn(Component, *const u32, usize, *const i32, usize) -> Status,
+    do_step:
+        unsafe extern "C" fn(Component, f64, f64, bool, *mut bool, *mut bool, *mut bool, *mut f64) -> Status,
+    enter_step_mode: unsafe extern "C" fn(Component) -> Status,
+    enter_configuration_mode: unsafe extern "C" fn(Component) -> Status,
+    debug_logging: unsafe extern "C" fn(Component, bool, usize, *const FmiString) -> Status,
+}
+
+/// A plant library's functions, called the same way whichever version they are: the
+/// calls FMI 2.0 and FMI 3.0 share have one signature in both (`fmi3FreeInstance` is
+/// `fmi2FreeInstance`'s, and so on), the others are wrapped.
+struct Api {
+    _lib: libloading::Library,
+    v2: Option<Api2>,
+    v3: Option<Api3>,
+    free_instance: unsafe extern "C" fn(Component),
+    exit_init: unsafe extern "C" fn(Component) -> Status,
+    terminate: unsafe extern "C" fn(Component) -> Status,
+    reset: unsafe extern "C" fn(Component) -> Status,
     get_state: unsafe extern "C" fn(Component, *mut FmuState) -> Status,
     set_state: unsafe extern "C" fn(Component, FmuState) -> Status,
     free_state: unsafe extern "C" fn(Component, *mut FmuState) -> Status,
     state_size: unsafe extern "C" fn(Component, FmuState, *mut usize) -> Status,
     serialize: unsafe extern "C" fn(Component, FmuState, *mut c_char, usize) -> Status,
     deserialize: unsafe extern "C" fn(Component, *const c_char, usize, *mut FmuState) -> Status,
-    debug_logging: unsafe extern "C" fn(Component, Boolean, usize, *const FmiString) -> Status,
 }
 
 impl Api {
-    fn load(path: &std::path::Path) -> Api {
+    fn load(path: &std::path::Path, version: Version) -> Api {
         // SAFETY: our own plant library; its initializers have no preconditions.
         let lib = unsafe { libloading::Library::new(path) }.expect("the plant library loads");
         macro_rules! sym {
-            ($name:literal) => {
-                // SAFETY: the symbol has the fmi2 signature of the field it fills.
-                *unsafe { lib.get(concat!($name, "\0").as_bytes()) }.expect($name)
-            };
+            ($name:expr) => {{
+                let name: String = $name;
+                // SAFETY: the symbol has the signature of the field it fills.
+                *unsafe { lib.get(format!("{name}\0").as_bytes()) }.expect(&name)
+            }};
         }
+        let v = |name: &str| match version {
+            Version::Fmi2 => format!("fmi2{name}"),
+            Version::Fmi3 => format!("fmi3{name}"),
+        };
+        // FMI 3.0 writes "FMUState" and "Deserialize" where FMI 2.0 has "FMUstate", "DeSerialize".
+        let state = |name: &str| match version {
+            Version::Fmi2 => format!("fmi2{name}"),
+            Version::Fmi3 => format!(
+                "fmi3{}",
+                name.replace("FMUstate", "FMUState")
+                    .replace("DeSerialize", "Deserialize")
+            ),
+        };
+        let (v2, v3) = match version {
+            Version::Fmi2 => (
+                Some(Api2 {
+                    instantiate: sym!(v("Instantiate")),
+                    setup_experiment: sym!(v("SetupExperiment")),
+                    enter_init: sym!(v("EnterInitializationMode")),
+                    get_real: sym!(v("GetReal")),
+                    set_real: sym!(v("SetReal")),
+                    get_integer: sym!(v("GetInteger")),
+                    set_integer: sym!(v("SetInteger")),
+                    do_step: sym!(v("DoStep")),
+                    cancel_step: sym!(v("CancelStep")),
+                    get_status: sym!(v("GetStatus")),
+                    debug_logging: sym!(v("SetDebugLogging")),
+                }),
+                None,
+            ),
+            Version::Fmi3 => (
+                None,
+                Some(Api3 {
+                    instantiate_cs: sym!(v("InstantiateCoSimulation")),
+                    instantiate_me: sym!(v("InstantiateModelExchange")),
+                    enter_init: sym!(v("EnterInitializationMode")),
+                    get_float64: sym!(v("GetFloat64")),
+                    set_float64: sym!(v("SetFloat64")),
+                    get_int32: sym!(v("GetInt32")),
+                    set_int32: sym!(v("SetInt32")),
+                    do_step: sym!(v("DoStep")),
+                    enter_step_mode: sym!(v("EnterStepMode")),
+                    enter_configuration_mode: sym!(v("EnterConfigurationMode")),
+                    debug_logging: sym!(v("SetDebugLogging")),
+                }),
+            ),
+        };
         Api {
-            instantiate: sym!("fmi2Instantiate"),
-            free_instance: sym!("fmi2FreeInstance"),
-            setup_experiment: sym!("fmi2SetupExperiment"),
-            enter_init: sym!("fmi2EnterInitializationMode"),
-            exit_init: sym!("fmi2ExitInitializationMode"),
-            terminate: sym!("fmi2Terminate"),
-            reset: sym!("fmi2Reset"),
-            get_real: sym!("fmi2GetReal"),
-            set_real: sym!("fmi2SetReal"),
-            get_integer: sym!("fmi2GetInteger"),
-            set_integer: sym!("fmi2SetInteger"),
-            do_step: sym!("fmi2DoStep"),
-            cancel_step: sym!("fmi2CancelStep"),
-            get_status: sym!("fmi2GetStatus"),
-            get_state: sym!("fmi2GetFMUstate"),
-            set_state: sym!("fmi2SetFMUstate"),
-            free_state: sym!("fmi2FreeFMUstate"),
-            state_size: sym!("fmi2SerializedFMUstateSize"),
-            serialize: sym!("fmi2SerializeFMUstate"),
-            deserialize: sym!("fmi2DeSerializeFMUstate"),
-            debug_logging: sym!("fmi2SetDebugLogging"),
+            v2,
+            v3,
+            free_instance: sym!(v("FreeInstance")),
+            exit_init: sym!(v("ExitInitializationMode")),
+            terminate: sym!(v("Terminate")),
+            reset: sym!(v("Reset")),
+            get_state: sym!(state("GetFMUstate")),
+            set_state: sym!(state("SetFMUstate")),
+            free_state: sym!(state("FreeFMUstate")),
+            state_size: sym!(state("SerializedFMUstateSize")),
+            serialize: sym!(state("SerializeFMUstate")),
+            deserialize: sym!(state("DeSerializeFMUstate")),
             _lib: lib,
+        }
+    }
+
+    /// An instance (`cs`: Co-Simulation) logging into `log`, or null. FMI 2.0 gets
+    /// `callbacks` (none when null), FMI 3.0 the plain-text logger.
+    unsafe fn instantiate(
+        &self,
+        name: FmiString,
+        cs: bool,
+        token: FmiString,
+        log: Option<&Log>,
+    ) -> Component {
+        let env = log.map_or(null_mut(), |l| l as *const Log as *mut c_void);
+        unsafe {
+            match (&self.v2, &self.v3) {
+                (Some(a), _) => {
+                    let cb = log.map(callbacks);
+                    let cb = cb.as_ref().map_or(null(), |c| c as *const CallbackFunctions);
+                    (a.instantiate)(name, i32::from(cs), token, null(), cb, 0, 1)
+                }
+                (None, Some(a)) if cs => (a.instantiate_cs)(
+                    name,
+                    token,
+                    null(),
+                    false,
+                    true,
+                    false,
+                    false,
+                    null(),
+                    0,
+                    env,
+                    Some(logger3),
+                    null(),
+                ),
+                (None, Some(a)) => (a.instantiate_me)(name, token, null(), false, true, env, Some(logger3)),
+                (None, None) => unreachable!("a version is loaded"),
+            }
+        }
+    }
+
+    /// Whether this is the FMI 3.0 interface.
+    fn fmi3(&self) -> bool {
+        self.v3.is_some()
+    }
+
+    unsafe fn enter_init(&self, c: Component) -> Status {
+        unsafe {
+            match (&self.v2, &self.v3) {
+                (Some(a), _) => (a.enter_init)(c),
+                (_, Some(a)) => (a.enter_init)(c, false, 0.0, 0.0, false, 0.0),
+                _ => unreachable!(),
+            }
+        }
+    }
+
+    unsafe fn get_real(&self, c: Component, vr: &u32, out: &mut f64) -> Status {
+        unsafe {
+            match (&self.v2, &self.v3) {
+                (Some(a), _) => (a.get_real)(c, vr, 1, out),
+                (_, Some(a)) => (a.get_float64)(c, vr, 1, out, 1),
+                _ => unreachable!(),
+            }
+        }
+    }
+
+    unsafe fn set_real(&self, c: Component, vr: &u32, value: &f64) -> Status {
+        unsafe {
+            match (&self.v2, &self.v3) {
+                (Some(a), _) => (a.set_real)(c, vr, 1, value),
+                (_, Some(a)) => (a.set_float64)(c, vr, 1, value, 1),
+                _ => unreachable!(),
+            }
+        }
+    }
+
+    unsafe fn get_integer(&self, c: Component, vr: &u32, out: &mut i32) -> Status {
+        unsafe {
+            match (&self.v2, &self.v3) {
+                (Some(a), _) => (a.get_integer)(c, vr, 1, out),
+                (_, Some(a)) => (a.get_int32)(c, vr, 1, out, 1),
+                _ => unreachable!(),
+            }
+        }
+    }
+
+    unsafe fn set_integer(&self, c: Component, vr: &u32, value: &i32) -> Status {
+        unsafe {
+            match (&self.v2, &self.v3) {
+                (Some(a), _) => (a.set_integer)(c, vr, 1, value),
+                (_, Some(a)) => (a.set_int32)(c, vr, 1, value, 1),
+                _ => unreachable!(),
+            }
+        }
+    }
+
+    unsafe fn do_step(&self, c: Component, t: f64, h: f64) -> Status {
+        unsafe {
+            match (&self.v2, &self.v3) {
+                (Some(a), _) => (a.do_step)(c, t, h, 1),
+                (_, Some(a)) => {
+                    let (mut event, mut terminate, mut early, mut last) = (true, true, true, f64::NAN);
+                    let s = (a.do_step)(c, t, h, true, &mut event, &mut terminate, &mut early, &mut last);
+                    if s == Status::Ok {
+                        assert!(
+                            !event && !terminate && !early && last == t + h,
+                            "fmi3DoStep's out-parameters"
+                        );
+                    }
+                    s
+                }
+                _ => unreachable!(),
+            }
+        }
+    }
+
+    unsafe fn debug_logging(&self, c: Component, n: usize, cats: *const FmiString) -> Status {
+        unsafe {
+            match (&self.v2, &self.v3) {
+                (Some(a), _) => (a.debug_logging)(c, 1, n, cats),
+                (_, Some(a)) => (a.debug_logging)(c, true, n, cats),
+                _ => unreachable!(),
+            }
         }
     }
 }
@@ -119,6 +333,14 @@ fn callbacks(log: &Log) -> CallbackFunctions {
     }
 }
 
+/// FMI 3.0's logger: plain text, no instance name.
+unsafe extern "C" fn logger3(env: *mut c_void, status: Status, _cat: FmiString, msg: FmiString) {
+    // SAFETY: `env` is the instance's `Log`, alive until after fmi3FreeInstance.
+    let log = unsafe { &*(env as *const Log) };
+    let text = unsafe { CStr::from_ptr(msg) }.to_string_lossy().into_owned();
+    log.lock().unwrap().push((status, text));
+}
+
 /// The oracle's state of an instance: Co-Simulation uses `StepComplete`, Model Exchange
 /// `EventMode` after initialization.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -134,6 +356,7 @@ enum State {
 /// What a plant offers the harness.
 struct Plant {
     name: &'static str,
+    version: Version,
     api: Api,
     guid: CString,
     variables: Vec<ScalarVariable>,
@@ -144,34 +367,31 @@ struct Plant {
 /// A plant's library, loaded from its FMU once per process. It stays loaded until the
 /// process ends: unloading it would orphan the library's static tables, which a leak
 /// checker then reports.
-fn plant(name: &'static str) -> &'static Plant {
-    static LAUNCHER: OnceLock<Plant> = OnceLock::new();
-    static TRUSS: OnceLock<Plant> = OnceLock::new();
-    static F16: OnceLock<Plant> = OnceLock::new();
-    static SPACECRAFT: OnceLock<Plant> = OnceLock::new();
-    let cell = match name {
-        "Launcher" => &LAUNCHER,
-        "Truss" => &TRUSS,
-        "F16" => &F16,
-        "Spacecraft" => &SPACECRAFT,
-        _ => panic!("no plant {name}"),
-    };
-    cell.get_or_init(|| load_plant(name))
+fn plant(name: &'static str, version: Version) -> &'static Plant {
+    const PLANTS: [&str; 4] = ["Launcher", "Truss", "F16", "Spacecraft"];
+    static CELLS: [OnceLock<Plant>; 8] = [const { OnceLock::new() }; 8];
+    let k = PLANTS.iter().position(|p| *p == name).expect("a plant");
+    let cell = &CELLS[2 * k + usize::from(version == Version::Fmi3)];
+    cell.get_or_init(|| load_plant(name, version))
 }
 
-fn load_plant(name: &'static str) -> Plant {
-    let path = fmusyn_tests::fmu(name);
+fn load_plant(name: &'static str, version: Version) -> Plant {
+    let (path, platform) = match version {
+        Version::Fmi2 => (fmusyn_tests::fmu(name), "linux64"),
+        Version::Fmi3 => (fmusyn_tests::fmu3(name), "x86_64-linux"),
+    };
     let fmu = Fmu::open(&path).unwrap();
     let md = fmu.description();
     let dir = tempfile::tempdir().unwrap();
     let mut zip = zip::ZipArchive::new(std::fs::File::open(&path).unwrap()).unwrap();
-    let mut so = zip.by_name(&format!("binaries/linux64/{name}.so")).unwrap();
+    let mut so = zip.by_name(&format!("binaries/{platform}/{name}.so")).unwrap();
     let lib = dir.path().join(format!("{name}.so"));
     std::io::copy(&mut so, &mut std::fs::File::create(&lib).unwrap()).unwrap();
     let internal_step = md.variable("internal_step").and_then(|v| v.start_real()).unwrap();
     Plant {
         name,
-        api: Api::load(&lib),
+        version,
+        api: Api::load(&lib, version),
         guid: CString::new(md.guid.clone()).unwrap(),
         variables: md.variables.clone(),
         internal_step,
@@ -209,23 +429,21 @@ struct Sequence<'p> {
 impl<'p> Sequence<'p> {
     fn instantiate(&mut self) {
         let log = Box::new(Log::default());
-        let cb = callbacks(&log);
         let co_simulation = self.rng.u8(0..4) != 0;
         let name = CString::new(format!("misuse-{}", self.calls)).unwrap();
-        // SAFETY: valid strings and callbacks that outlive the instance.
+        // SAFETY: valid strings and a log that outlives the instance.
         let c = unsafe {
-            (self.p.api.instantiate)(
-                name.as_ptr(),
-                i32::from(co_simulation),
-                self.p.guid.as_ptr(),
-                null(),
-                &cb,
-                0,
-                1,
-            )
+            self.p
+                .api
+                .instantiate(name.as_ptr(), co_simulation, self.p.guid.as_ptr(), Some(&log))
         };
         self.calls += 1;
-        assert!(!c.is_null(), "{}: fmi2Instantiate failed", self.p.name);
+        assert!(
+            !c.is_null(),
+            "{} ({:?}): instantiation failed",
+            self.p.name,
+            self.p.version
+        );
         self.live.push(Inst {
             c,
             co_simulation,
@@ -286,17 +504,24 @@ impl<'p> Sequence<'p> {
         };
         // SAFETY (every call below): `c` is live and every pointer is valid for its count.
         match self.rng.u8(0..16) {
-            0 => {
-                let s = unsafe { (api.setup_experiment)(c, 0, 0.0, 0.0, 0, 0.0) };
-                (
-                    "SetupExperiment".into(),
-                    expect(state == State::Instantiated, true),
-                    s,
-                    state,
-                )
-            }
+            0 => match &api.v2 {
+                Some(a) => {
+                    let s = unsafe { (a.setup_experiment)(c, 0, 0.0, 0.0, 0, 0.0) };
+                    (
+                        "SetupExperiment".into(),
+                        expect(state == State::Instantiated, true),
+                        s,
+                        state,
+                    )
+                }
+                // FMI 3.0 has no fmi3SetupExperiment; configuration mode is not offered.
+                None => {
+                    let s = unsafe { (api.v3.as_ref().unwrap().enter_configuration_mode)(c) };
+                    ("EnterConfigurationMode".into(), Expect::Error, s, state)
+                }
+            },
             1 => {
-                let s = unsafe { (api.enter_init)(c) };
+                let s = unsafe { api.enter_init(c) };
                 let e = expect(state == State::Instantiated, true);
                 ("EnterInitializationMode".into(), e, s, State::Initialization)
             }
@@ -321,7 +546,7 @@ impl<'p> Sequence<'p> {
                 };
                 let wrong_time = self.rng.u8(0..8) == 0;
                 let t = if wrong_time { time + 1.0 } else { time };
-                let s = unsafe { (api.do_step)(c, t, h, 1) };
+                let s = unsafe { api.do_step(c, t, h) };
                 let valid = !wrong_time && h >= 0.0 && h.is_finite() && h / self.p.internal_step <= 1e6;
                 let e = match expect(cs && state == State::StepComplete, valid) {
                     Expect::Ok => Expect::OkOr("became"),
@@ -346,11 +571,17 @@ impl<'p> Sequence<'p> {
                 };
                 if self.rng.bool() {
                     let mut out = 0.0;
-                    let s = unsafe { (api.get_real)(c, &vr, 1, &mut out) };
-                    (format!("GetReal(vr {vr})"), expect(after_init, real), s, state)
+                    let s = unsafe { api.get_real(c, &vr, &mut out) };
+                    // Values each inside its range can still combine into a spacecraft
+                    // whose flanges have no physical section: its outputs refuse that.
+                    let e = match expect(after_init, real) {
+                        Expect::Ok => Expect::OkOr("gives no physical section"),
+                        e => e,
+                    };
+                    (format!("GetReal(vr {vr})"), e, s, state)
                 } else {
                     let mut out = 0;
-                    let s = unsafe { (api.get_integer)(c, &vr, 1, &mut out) };
+                    let s = unsafe { api.get_integer(c, &vr, &mut out) };
                     (
                         format!("GetInteger(vr {vr})"),
                         expect(after_init, integer),
@@ -376,9 +607,9 @@ impl<'p> Sequence<'p> {
                     } else {
                         value.round() as i32
                     };
-                    (unsafe { (api.set_integer)(c, &vr, 1, &whole) }, f64::from(whole))
+                    (unsafe { api.set_integer(c, &vr, &whole) }, f64::from(whole))
                 } else {
-                    (unsafe { (api.set_real)(c, &vr, 1, &value) }, value)
+                    (unsafe { api.set_real(c, &vr, &value) }, value)
                 };
                 let typed = var.is_some_and(|v| (v.var_type == VarType::Integer) == integer);
                 let settable = typed
@@ -471,19 +702,26 @@ impl<'p> Sequence<'p> {
                 let e = if cut { Expect::Error } else { Expect::Ok };
                 (format!("DeSerializeFMUstate({len} of {n} bytes)"), e, s, state)
             }
-            13 => {
-                let mut st = Status::Ok;
-                let s = unsafe { (api.get_status)(c, 0, &mut st) };
-                let allowed = cs && matches!(state, State::StepComplete | State::Terminated);
-                (
-                    "GetStatus(fmi2DoStepStatus)".into(),
-                    expect(allowed, true),
-                    s,
-                    state,
-                )
-            }
-            14 => {
-                let s = unsafe { (api.cancel_step)(c) };
+            13 => match &api.v2 {
+                Some(a) => {
+                    let mut st = Status::Ok;
+                    let s = unsafe { (a.get_status)(c, 0, &mut st) };
+                    let allowed = cs && matches!(state, State::StepComplete | State::Terminated);
+                    (
+                        "GetStatus(fmi2DoStepStatus)".into(),
+                        expect(allowed, true),
+                        s,
+                        state,
+                    )
+                }
+                // FMI 3.0 has no status getters; Step Mode needs event mode, not offered.
+                None => {
+                    let s = unsafe { (api.v3.as_ref().unwrap().enter_step_mode)(c) };
+                    ("EnterStepMode".into(), Expect::Error, s, state)
+                }
+            },
+            14 if !api.fmi3() => {
+                let s = unsafe { (api.v2.as_ref().unwrap().cancel_step)(c) };
                 ("CancelStep".into(), Expect::Error, s, state)
             }
             _ => {
@@ -498,7 +736,7 @@ impl<'p> Sequence<'p> {
                         "unknown category",
                     ),
                 };
-                let s = unsafe { (api.debug_logging)(c, 1, n, cats) };
+                let s = unsafe { api.debug_logging(c, n, cats) };
                 (format!("SetDebugLogging({what})"), expect(true, valid), s, state)
             }
         }
@@ -550,14 +788,14 @@ impl<'p> Sequence<'p> {
     }
 }
 
-#[test]
-fn random_call_sequences_get_the_standard_answers_and_never_crash() {
+/// Runs the random sequences on every plant through `version`'s functions.
+fn random_sequences(version: Version) {
     let sequences: u64 = std::env::var("FMUSYN_MISUSE_SEQUENCES")
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(300);
     for name in ["Launcher", "Truss", "F16", "Spacecraft"] {
-        let p = plant(name);
+        let p = plant(name, version);
         let calls: usize = (0..sequences)
             .into_par_iter()
             .map(|seed| {
@@ -571,41 +809,60 @@ fn random_call_sequences_get_the_standard_answers_and_never_crash() {
                 s.calls
             })
             .sum();
-        eprintln!("{name}: {sequences} call sequences, {calls} calls, every answer as the oracle says");
+        eprintln!(
+            "{name} ({version:?}): {sequences} call sequences, {calls} calls, every answer as the oracle says"
+        );
     }
 }
 
 #[test]
+fn random_fmi2_call_sequences_get_the_standard_answers_and_never_crash() {
+    random_sequences(Version::Fmi2);
+}
+
+/// The same sequences through the fmi3 functions of the same libraries. For the calls the
+/// harness makes, FMI 3.0's state machine (sections 3.2 and 4.2 of the FMI 3.0 standard:
+/// Instantiated, Initialization Mode, Event or Step Mode, Terminated) allows what FMI
+/// 2.0's does; fmi2SetupExperiment, fmi2GetStatus and fmi2CancelStep have no FMI 3.0
+/// counterparts and give way to fmi3EnterConfigurationMode and fmi3EnterStepMode, which
+/// these FMUs (no structural parameters, no event mode) must refuse.
+#[test]
+fn random_fmi3_call_sequences_get_the_standard_answers_and_never_crash() {
+    random_sequences(Version::Fmi3);
+}
+
+#[test]
 fn null_pointers_and_foreign_pointers_are_refused_without_a_crash() {
-    let p = plant("Truss");
+    let p = plant("Truss", Version::Fmi2);
     let api = &p.api;
+    let a = api.v2.as_ref().expect("FMI 2.0 functions");
     let log = Log::default();
     let cb = callbacks(&log);
     let name = CString::new("nulls").unwrap();
     unsafe {
         // A null component is refused by every function; freeing it is a no-op.
         (api.free_instance)(null_mut());
-        assert_eq!((api.enter_init)(null_mut()), Status::Error);
-        assert_eq!((api.do_step)(null_mut(), 0.0, 0.1, 1), Status::Error);
-        assert_eq!((api.get_real)(null_mut(), null(), 0, null_mut()), Status::Error);
+        assert_eq!((a.enter_init)(null_mut()), Status::Error);
+        assert_eq!((a.do_step)(null_mut(), 0.0, 0.1, 1), Status::Error);
+        assert_eq!((a.get_real)(null_mut(), null(), 0, null_mut()), Status::Error);
         // Missing or wrong GUID, unknown fmuType: no instance.
-        assert!((api.instantiate)(name.as_ptr(), 1, null(), null(), &cb, 0, 1).is_null());
+        assert!((a.instantiate)(name.as_ptr(), 1, null(), null(), &cb, 0, 1).is_null());
         let wrong = CString::new("{00000000-0000-0000-0000-000000000000}").unwrap();
-        assert!((api.instantiate)(name.as_ptr(), 1, wrong.as_ptr(), null(), &cb, 0, 1).is_null());
-        assert!((api.instantiate)(name.as_ptr(), 9, p.guid.as_ptr(), null(), &cb, 0, 1).is_null());
+        assert!((a.instantiate)(name.as_ptr(), 1, wrong.as_ptr(), null(), &cb, 0, 1).is_null());
+        assert!((a.instantiate)(name.as_ptr(), 9, p.guid.as_ptr(), null(), &cb, 0, 1).is_null());
         // No callbacks at all still gives a working (silent) instance.
-        let quiet = (api.instantiate)(name.as_ptr(), 1, p.guid.as_ptr(), null(), null(), 0, 1);
+        let quiet = (a.instantiate)(name.as_ptr(), 1, p.guid.as_ptr(), null(), null(), 0, 1);
         assert!(!quiet.is_null());
-        assert_eq!((api.enter_init)(quiet), Status::Ok);
+        assert_eq!((a.enter_init)(quiet), Status::Ok);
         (api.free_instance)(quiet);
-        let c = (api.instantiate)(name.as_ptr(), 1, p.guid.as_ptr(), null(), &cb, 0, 1);
+        let c = (a.instantiate)(name.as_ptr(), 1, p.guid.as_ptr(), null(), &cb, 0, 1);
         assert!(!c.is_null());
-        assert_eq!((api.enter_init)(c), Status::Ok);
+        assert_eq!((a.enter_init)(c), Status::Ok);
         assert_eq!((api.exit_init)(c), Status::Ok);
         // Zero values with null arrays are fine; a null array with values is an error.
-        assert_eq!((api.get_real)(c, null(), 0, null_mut()), Status::Ok);
+        assert_eq!((a.get_real)(c, null(), 0, null_mut()), Status::Ok);
         let vr = 0u32;
-        assert_eq!((api.get_real)(c, &vr, 1, null_mut()), Status::Error);
+        assert_eq!((a.get_real)(c, &vr, 1, null_mut()), Status::Error);
         assert_eq!((api.reset)(c), Status::Ok);
         assert_eq!((api.get_state)(c, null_mut()), Status::Error);
         assert_eq!((api.set_state)(c, null_mut()), Status::Error);

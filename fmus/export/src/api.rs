@@ -3,6 +3,8 @@
 //! into a status, logging the message of every failure. [`crate::export_fmu!`] exports
 //! them under their C names.
 
+pub mod fmi3;
+
 use crate::description::{guid, model_description};
 use crate::ffi::*;
 use crate::instance::{CallResult, Instance, Snapshot};
@@ -216,12 +218,13 @@ pub unsafe fn free_instance<M: Model>(c: Component) {
 /// Arguments as the FMI 2.0 standard specifies.
 pub unsafe fn set_debug_logging<M: Model>(
     c: Component,
+    function: &str,
     on: Boolean,
     n: usize,
     categories: *const FmiString,
 ) -> Status {
     unsafe {
-        with::<M>(c, "fmi2SetDebugLogging", Call::SetDebugLogging, None, |w| {
+        with::<M>(c, function, Call::SetDebugLogging, None, |w| {
             let cats = slice(categories, n, "categories")?
                 .iter()
                 .map(|&p| {
@@ -275,15 +278,11 @@ pub unsafe fn enter_initialization_mode<M: Model>(c: Component) -> Status {
 ///
 /// # Safety
 /// `c` as for [`free_instance`].
-pub unsafe fn exit_initialization_mode<M: Model>(c: Component) -> Status {
+pub unsafe fn exit_initialization_mode<M: Model>(c: Component, function: &str) -> Status {
     unsafe {
-        with::<M>(
-            c,
-            "fmi2ExitInitializationMode",
-            Call::ExitInitializationMode,
-            None,
-            |w| w.inst.exit_initialization(),
-        )
+        with::<M>(c, function, Call::ExitInitializationMode, None, |w| {
+            w.inst.exit_initialization()
+        })
     }
 }
 
@@ -291,9 +290,9 @@ pub unsafe fn exit_initialization_mode<M: Model>(c: Component) -> Status {
 ///
 /// # Safety
 /// `c` as for [`free_instance`].
-pub unsafe fn terminate<M: Model>(c: Component) -> Status {
+pub unsafe fn terminate<M: Model>(c: Component, function: &str) -> Status {
     unsafe {
-        with::<M>(c, "fmi2Terminate", Call::Terminate, None, |w| {
+        with::<M>(c, function, Call::Terminate, None, |w| {
             w.inst.set_phase(Phase::Terminated);
             Ok(Status::Ok)
         })
@@ -304,9 +303,9 @@ pub unsafe fn terminate<M: Model>(c: Component) -> Status {
 ///
 /// # Safety
 /// `c` as for [`free_instance`].
-pub unsafe fn reset<M: Model>(c: Component) -> Status {
+pub unsafe fn reset<M: Model>(c: Component, function: &str) -> Status {
     unsafe {
-        with::<M>(c, "fmi2Reset", Call::Reset, None, |w| {
+        with::<M>(c, function, Call::Reset, None, |w| {
             w.inst.reset();
             w.inst.log.log(Status::Ok, "reset to start values");
             Ok(Status::Ok)
@@ -320,12 +319,13 @@ pub unsafe fn reset<M: Model>(c: Component) -> Status {
 /// Arguments as the FMI 2.0 standard specifies.
 pub unsafe fn get_real<M: Model>(
     c: Component,
+    function: &str,
     vr: *const ValueReference,
     n: usize,
     value: *mut f64,
 ) -> Status {
     unsafe {
-        with::<M>(c, "fmi2GetReal", Call::GetValues, None, |w| {
+        with::<M>(c, function, Call::GetValues, None, |w| {
             let vrs = slice(vr, n, "vr")?;
             let out = slice_mut(value, n, "value")?;
             w.inst.get_real(vrs, out)
@@ -339,12 +339,13 @@ pub unsafe fn get_real<M: Model>(
 /// Arguments as the FMI 2.0 standard specifies.
 pub unsafe fn set_real<M: Model>(
     c: Component,
+    function: &str,
     vr: *const ValueReference,
     n: usize,
     value: *const f64,
 ) -> Status {
     unsafe {
-        with::<M>(c, "fmi2SetReal", Call::SetValues, None, |w| {
+        with::<M>(c, function, Call::SetValues, None, |w| {
             let vrs = slice(vr, n, "vr")?;
             let values = slice(value, n, "value")?;
             w.inst.set_real(vrs, values)
@@ -358,12 +359,13 @@ pub unsafe fn set_real<M: Model>(
 /// Arguments as the FMI 2.0 standard specifies.
 pub unsafe fn get_integer<M: Model>(
     c: Component,
+    function: &str,
     vr: *const ValueReference,
     n: usize,
     value: *mut c_int,
 ) -> Status {
     unsafe {
-        with::<M>(c, "fmi2GetInteger", Call::GetValues, None, |w| {
+        with::<M>(c, function, Call::GetValues, None, |w| {
             let vrs = slice(vr, n, "vr")?;
             let out = slice_mut(value, n, "value")?;
             w.inst.get_integer(vrs, out)
@@ -377,12 +379,13 @@ pub unsafe fn get_integer<M: Model>(
 /// Arguments as the FMI 2.0 standard specifies.
 pub unsafe fn set_integer<M: Model>(
     c: Component,
+    function: &str,
     vr: *const ValueReference,
     n: usize,
     value: *const c_int,
 ) -> Status {
     unsafe {
-        with::<M>(c, "fmi2SetInteger", Call::SetValues, None, |w| {
+        with::<M>(c, function, Call::SetValues, None, |w| {
             let vrs = slice(vr, n, "vr")?;
             let values = slice(value, n, "value")?;
             w.inst.set_integer(vrs, values)
@@ -424,9 +427,9 @@ pub unsafe fn no_such_values<M: Model>(
 ///
 /// # Safety
 /// Arguments as the FMI 2.0 standard specifies.
-pub unsafe fn get_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> Status {
+pub unsafe fn get_fmu_state<M: Model>(c: Component, function: &str, state: *mut FmuState) -> Status {
     unsafe {
-        with::<M>(c, "fmi2GetFMUstate", Call::GetFmuState, None, |w| {
+        with::<M>(c, function, Call::GetFmuState, None, |w| {
             let slot = out(state, "FMUstate")?;
             let snapshot = w.inst.snapshot();
             match (*slot as *mut StateBox<M>).as_mut() {
@@ -457,9 +460,9 @@ unsafe fn state_ref<'a, M>(state: FmuState) -> CallResult<&'a StateBox<M>> {
 ///
 /// # Safety
 /// Arguments as the FMI 2.0 standard specifies.
-pub unsafe fn set_fmu_state<M: Model>(c: Component, state: FmuState) -> Status {
+pub unsafe fn set_fmu_state<M: Model>(c: Component, function: &str, state: FmuState) -> Status {
     unsafe {
-        with::<M>(c, "fmi2SetFMUstate", Call::SetFmuState, None, |w| {
+        with::<M>(c, function, Call::SetFmuState, None, |w| {
             let b = state_ref::<M>(state)?;
             w.inst.restore(&b.snapshot);
             Ok(Status::Ok)
@@ -471,9 +474,9 @@ pub unsafe fn set_fmu_state<M: Model>(c: Component, state: FmuState) -> Status {
 ///
 /// # Safety
 /// Arguments as the FMI 2.0 standard specifies.
-pub unsafe fn free_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> Status {
+pub unsafe fn free_fmu_state<M: Model>(c: Component, function: &str, state: *mut FmuState) -> Status {
     unsafe {
-        with::<M>(c, "fmi2FreeFMUstate", Call::FreeFmuState, None, |_| {
+        with::<M>(c, function, Call::FreeFmuState, None, |_| {
             let slot = out(state, "FMUstate")?;
             if slot.is_null() {
                 return Ok(Status::Ok);
@@ -494,19 +497,18 @@ pub unsafe fn free_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> St
 ///
 /// # Safety
 /// Arguments as the FMI 2.0 standard specifies.
-pub unsafe fn serialized_size<M: Model>(c: Component, state: FmuState, size: *mut usize) -> Status {
+pub unsafe fn serialized_size<M: Model>(
+    c: Component,
+    function: &str,
+    state: FmuState,
+    size: *mut usize,
+) -> Status {
     unsafe {
-        with::<M>(
-            c,
-            "fmi2SerializedFMUstateSize",
-            Call::SerializeFmuState,
-            None,
-            |w| {
-                let b = state_ref::<M>(state)?;
-                *out(size, "size")? = serialize::to_bytes(&b.snapshot, &w.guid).len();
-                Ok(Status::Ok)
-            },
-        )
+        with::<M>(c, function, Call::SerializeFmuState, None, |w| {
+            let b = state_ref::<M>(state)?;
+            *out(size, "size")? = serialize::to_bytes(&b.snapshot, &w.guid).len();
+            Ok(Status::Ok)
+        })
     }
 }
 
@@ -516,12 +518,13 @@ pub unsafe fn serialized_size<M: Model>(c: Component, state: FmuState, size: *mu
 /// Arguments as the FMI 2.0 standard specifies.
 pub unsafe fn serialize_state<M: Model>(
     c: Component,
+    function: &str,
     state: FmuState,
     bytes: *mut Byte,
     size: usize,
 ) -> Status {
     unsafe {
-        with::<M>(c, "fmi2SerializeFMUstate", Call::SerializeFmuState, None, |w| {
+        with::<M>(c, function, Call::SerializeFmuState, None, |w| {
             let b = state_ref::<M>(state)?;
             let data = serialize::to_bytes(&b.snapshot, &w.guid);
             if data.len() != size {
@@ -540,34 +543,29 @@ pub unsafe fn serialize_state<M: Model>(
 /// Arguments as the FMI 2.0 standard specifies.
 pub unsafe fn deserialize_state<M: Model>(
     c: Component,
+    function: &str,
     bytes: *const Byte,
     size: usize,
     state: *mut FmuState,
 ) -> Status {
     unsafe {
-        with::<M>(
-            c,
-            "fmi2DeSerializeFMUstate",
-            Call::DeserializeFmuState,
-            None,
-            |w| {
-                let data = slice(bytes as *const u8, size, "serializedState")?;
-                let t = M::table();
-                let snapshot = serialize::from_bytes(data, &w.guid, t.states.len(), t.variables.len())?;
-                let slot = out(state, "FMUstate")?;
-                match (*slot as *mut StateBox<M>).as_mut() {
-                    Some(b) if b.tag == STATE_TAG => b.snapshot = snapshot,
-                    Some(_) => return Err("FMUstate does not point to a state of this model".into()),
-                    None => {
-                        *slot = Box::into_raw(Box::new(StateBox {
-                            tag: STATE_TAG,
-                            snapshot,
-                        })) as FmuState
-                    }
+        with::<M>(c, function, Call::DeserializeFmuState, None, |w| {
+            let data = slice(bytes as *const u8, size, "serializedState")?;
+            let t = M::table();
+            let snapshot = serialize::from_bytes(data, &w.guid, t.states.len(), t.variables.len())?;
+            let slot = out(state, "FMUstate")?;
+            match (*slot as *mut StateBox<M>).as_mut() {
+                Some(b) if b.tag == STATE_TAG => b.snapshot = snapshot,
+                Some(_) => return Err("FMUstate does not point to a state of this model".into()),
+                None => {
+                    *slot = Box::into_raw(Box::new(StateBox {
+                        tag: STATE_TAG,
+                        snapshot,
+                    })) as FmuState
                 }
-                Ok(Status::Ok)
-            },
-        )
+            }
+            Ok(Status::Ok)
+        })
     }
 }
 
@@ -590,8 +588,10 @@ pub unsafe fn unsupported<M: Model>(c: Component, function: &str, call: Call, ca
 ///
 /// # Safety
 /// Arguments as the FMI 2.0 standard specifies.
+#[allow(clippy::too_many_arguments)]
 pub unsafe fn get_directional_derivative<M: Model>(
     c: Component,
+    function: &str,
     unknown: *const ValueReference,
     n_unknown: usize,
     known: *const ValueReference,
@@ -599,19 +599,18 @@ pub unsafe fn get_directional_derivative<M: Model>(
     dv_known: *const f64,
     dv_unknown: *mut f64,
 ) -> Status {
-    const NAME: &str = "fmi2GetDirectionalDerivative";
     if !M::table().directional {
         return unsafe {
             unsupported::<M>(
                 c,
-                NAME,
+                function,
                 Call::DirectionalDerivative,
                 "providesDirectionalDerivative=\"false\"",
             )
         };
     }
     unsafe {
-        with::<M>(c, NAME, Call::DirectionalDerivative, None, |w| {
+        with::<M>(c, function, Call::DirectionalDerivative, None, |w| {
             let unknowns = slice(unknown, n_unknown, "vUnknown_ref")?;
             let knowns = slice(known, n_known, "vKnown_ref")?;
             let dv_known = slice(dv_known, n_known, "dvKnown")?;
@@ -668,6 +667,7 @@ pub unsafe fn new_discrete_states<M: Model>(c: Component, info: *mut EventInfo) 
 /// Arguments as the FMI 2.0 standard specifies.
 pub unsafe fn completed_integrator_step<M: Model>(
     c: Component,
+    function: &str,
     _no_set_prior: Boolean,
     enter_event_mode: *mut Boolean,
     terminate_simulation: *mut Boolean,
@@ -675,7 +675,7 @@ pub unsafe fn completed_integrator_step<M: Model>(
     unsafe {
         with::<M>(
             c,
-            "fmi2CompletedIntegratorStep",
+            function,
             Call::CompletedIntegratorStep,
             Some(FmuType::ModelExchange),
             |_| {
@@ -691,15 +691,11 @@ pub unsafe fn completed_integrator_step<M: Model>(
 ///
 /// # Safety
 /// `c` as for [`free_instance`].
-pub unsafe fn set_time<M: Model>(c: Component, time: f64) -> Status {
+pub unsafe fn set_time<M: Model>(c: Component, function: &str, time: f64) -> Status {
     unsafe {
-        with::<M>(
-            c,
-            "fmi2SetTime",
-            Call::SetTime,
-            Some(FmuType::ModelExchange),
-            |w| w.inst.set_time(time),
-        )
+        with::<M>(c, function, Call::SetTime, Some(FmuType::ModelExchange), |w| {
+            w.inst.set_time(time)
+        })
     }
 }
 
@@ -707,11 +703,16 @@ pub unsafe fn set_time<M: Model>(c: Component, time: f64) -> Status {
 ///
 /// # Safety
 /// Arguments as the FMI 2.0 standard specifies.
-pub unsafe fn set_continuous_states<M: Model>(c: Component, x: *const f64, nx: usize) -> Status {
+pub unsafe fn set_continuous_states<M: Model>(
+    c: Component,
+    function: &str,
+    x: *const f64,
+    nx: usize,
+) -> Status {
     unsafe {
         with::<M>(
             c,
-            "fmi2SetContinuousStates",
+            function,
             Call::SetContinuousStates,
             Some(FmuType::ModelExchange),
             |w| w.inst.set_states(slice(x, nx, "x")?),
@@ -747,11 +748,16 @@ pub unsafe fn get_state_vector<M: Model>(
 ///
 /// # Safety
 /// Arguments as the FMI 2.0 standard specifies.
-pub unsafe fn get_event_indicators<M: Model>(c: Component, _ind: *mut f64, ni: usize) -> Status {
+pub unsafe fn get_event_indicators<M: Model>(
+    c: Component,
+    function: &str,
+    _ind: *mut f64,
+    ni: usize,
+) -> Status {
     unsafe {
         with::<M>(
             c,
-            "fmi2GetEventIndicators",
+            function,
             Call::GetDerivatives,
             Some(FmuType::ModelExchange),
             |_| {
@@ -771,9 +777,15 @@ pub unsafe fn get_event_indicators<M: Model>(c: Component, _ind: *mut f64, ni: u
 ///
 /// # Safety
 /// `c` as for [`free_instance`].
-pub unsafe fn do_step<M: Model>(c: Component, t: f64, h: f64, _no_set_prior: Boolean) -> Status {
+pub unsafe fn do_step<M: Model>(
+    c: Component,
+    function: &str,
+    t: f64,
+    h: f64,
+    _no_set_prior: Boolean,
+) -> Status {
     unsafe {
-        with::<M>(c, "fmi2DoStep", Call::DoStep, Some(FmuType::CoSimulation), |w| {
+        with::<M>(c, function, Call::DoStep, Some(FmuType::CoSimulation), |w| {
             w.inst.do_step(t, h)
         })
     }

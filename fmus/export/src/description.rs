@@ -1,7 +1,11 @@
 //! `modelDescription.xml` generated from the variable table, with a GUID derived from the
 //! content, so that the XML and the library can never disagree.
 
-use crate::variables::{Causality, Initial, ModelTable, Variability};
+mod fmi3;
+
+pub use fmi3::{model_description3, time_value_reference};
+
+use crate::variables::{Causality, Initial, ModelTable, Variability, Variable};
 use sha2::{Digest, Sha256};
 use std::collections::BTreeSet;
 use std::fmt::Write;
@@ -69,36 +73,14 @@ fn body(table: &ModelTable) -> String {
         "  <CoSimulation modelIdentifier=\"{id}\" canHandleVariableCommunicationStepSize=\"true\" \
          canInterpolateInputs=\"false\" maxOutputDerivativeOrder=\"0\" canRunAsynchronuously=\"false\" {common}/>"
     );
-    let units: BTreeSet<&str> = table.variables.iter().filter_map(|v| v.unit.as_deref()).collect();
-    if !units.is_empty() {
-        x.push_str("  <UnitDefinitions>\n");
-        for u in units {
-            let _ = writeln!(x, "    <Unit name=\"{}\"/>", esc(u));
-        }
-        x.push_str("  </UnitDefinitions>\n");
-    }
-    x.push_str("  <LogCategories>\n");
-    for (name, text) in LOG_CATEGORIES {
-        let _ = writeln!(x, "    <Category name=\"{name}\" description=\"{text}\"/>");
-    }
-    x.push_str("  </LogCategories>\n");
-    let _ = writeln!(
-        x,
-        "  <DefaultExperiment startTime=\"0\" stopTime=\"{:?}\" stepSize=\"{:?}\"/>",
-        info.default_stop_time, info.default_step
-    );
+    units_categories_experiment(&mut x, table);
     x.push_str("  <ModelVariables>\n");
     for (vr, v) in table.variables.iter().enumerate() {
         let _ = write!(
             x,
             "    <ScalarVariable name=\"{}\" valueReference=\"{vr}\" causality=\"{}\" variability=\"{}\"",
             esc(&v.name),
-            match v.causality {
-                Causality::Parameter => "parameter",
-                Causality::Input => "input",
-                Causality::Output => "output",
-                Causality::Local => "local",
-            },
+            causality(v.causality),
             match v.variability {
                 Variability::Fixed => "fixed",
                 Variability::Tunable => "tunable",
@@ -118,28 +100,12 @@ fn body(table: &ModelTable) -> String {
         if !v.description.is_empty() {
             let _ = write!(x, " description=\"{}\"", esc(&v.description));
         }
-        if v.integer {
-            // FMI 2.0 Integer: start, min and max as whole numbers, no unit or nominal.
-            x.push_str(">\n      <Integer");
-            for (key, val) in [("start", v.start), ("min", v.min), ("max", v.max)] {
-                if let Some(val) = val {
-                    let _ = write!(x, " {key}=\"{}\"", val as i32);
-                }
-            }
+        x.push_str(if v.integer {
+            ">\n      <Integer"
         } else {
-            x.push_str(">\n      <Real");
-            if let Some(s) = v.start {
-                let _ = write!(x, " start=\"{s:?}\"");
-            }
-            if let Some(u) = &v.unit {
-                let _ = write!(x, " unit=\"{}\"", esc(u));
-            }
-            for (key, val) in [("min", v.min), ("max", v.max), ("nominal", v.nominal)] {
-                if let Some(val) = val {
-                    let _ = write!(x, " {key}=\"{val:?}\"");
-                }
-            }
-        }
+            ">\n      <Real"
+        });
+        value_attributes(&mut x, v);
         if let Some(s) = v.derivative_of {
             let _ = write!(x, " derivative=\"{}\"", s + 1);
         }
@@ -149,20 +115,75 @@ fn body(table: &ModelTable) -> String {
     let outputs: Vec<usize> = table.outputs().collect();
     section(&mut x, "Outputs", &outputs);
     section(&mut x, "Derivatives", &table.derivatives);
-    let mut initial_unknowns: Vec<usize> = table
-        .variables
-        .iter()
-        .enumerate()
+    section(&mut x, "InitialUnknowns", &initial_unknowns(table));
+    x.push_str("  </ModelStructure>\n");
+    x
+}
+
+/// `UnitDefinitions`, `LogCategories` and `DefaultExperiment`, the same in both versions.
+fn units_categories_experiment(x: &mut String, table: &ModelTable) {
+    let units: BTreeSet<&str> = table.variables.iter().filter_map(|v| v.unit.as_deref()).collect();
+    if !units.is_empty() {
+        x.push_str("  <UnitDefinitions>\n");
+        for u in units {
+            let _ = writeln!(x, "    <Unit name=\"{}\"/>", esc(u));
+        }
+        x.push_str("  </UnitDefinitions>\n");
+    }
+    x.push_str("  <LogCategories>\n");
+    for (name, text) in LOG_CATEGORIES {
+        let _ = writeln!(x, "    <Category name=\"{name}\" description=\"{text}\"/>");
+    }
+    x.push_str("  </LogCategories>\n");
+    let _ = writeln!(
+        x,
+        "  <DefaultExperiment startTime=\"0\" stopTime=\"{:?}\" stepSize=\"{:?}\"/>",
+        table.info.default_stop_time, table.info.default_step
+    );
+}
+
+fn causality(c: Causality) -> &'static str {
+    match c {
+        Causality::Parameter => "parameter",
+        Causality::Input => "input",
+        Causality::Output => "output",
+        Causality::Local => "local",
+    }
+}
+
+/// A variable's start, unit and range: an integer's start, min and max as whole numbers
+/// (no unit or nominal), a real's start, unit, min, max and nominal.
+fn value_attributes(x: &mut String, v: &Variable) {
+    if v.integer {
+        for (key, val) in [("start", v.start), ("min", v.min), ("max", v.max)] {
+            if let Some(val) = val {
+                let _ = write!(x, " {key}=\"{}\"", val as i32);
+            }
+        }
+        return;
+    }
+    if let Some(s) = v.start {
+        let _ = write!(x, " start=\"{s:?}\"");
+    }
+    if let Some(u) = &v.unit {
+        let _ = write!(x, " unit=\"{}\"", esc(u));
+    }
+    for (key, val) in [("min", v.min), ("max", v.max), ("nominal", v.nominal)] {
+        if let Some(val) = val {
+            let _ = write!(x, " {key}=\"{val:?}\"");
+        }
+    }
+}
+
+/// The calculated outputs and derivatives, in value-reference order.
+fn initial_unknowns(table: &ModelTable) -> Vec<usize> {
+    (table.variables.iter().enumerate())
         .filter(|(_, v)| {
             v.initial == Some(Initial::Calculated)
                 && (v.causality == Causality::Output || v.derivative_of.is_some())
         })
         .map(|(i, _)| i)
-        .collect();
-    initial_unknowns.sort_unstable();
-    section(&mut x, "InitialUnknowns", &initial_unknowns);
-    x.push_str("  </ModelStructure>\n");
-    x
+        .collect()
 }
 
 fn section(x: &mut String, name: &str, vrs: &[usize]) {

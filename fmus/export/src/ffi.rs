@@ -1,5 +1,7 @@
-//! The C types of the FMI 2.0 API (`fmi2TypesPlatform.h`, `fmi2FunctionTypes.h`), written
-//! out by hand so that nothing needs the standard's headers or libclang.
+//! The C types of the FMI 2.0 API (`fmi2TypesPlatform.h`, `fmi2FunctionTypes.h`) and the
+//! few of FMI 3.0 that differ, written out by hand so that nothing needs the standard's
+//! headers or libclang. `fmi3Instance` is the same pointer as `fmi2Component`, and
+//! `fmi3Status` has the values of `fmi2Status` (without `Pending`).
 
 use std::ffi::{c_char, c_int, c_uint, c_void};
 
@@ -34,6 +36,12 @@ pub enum Status {
     Fatal = 4,
     Pending = 5,
 }
+
+/// `fmi3Boolean`: C's `bool`.
+pub type Boolean3 = bool;
+
+/// `fmi3LogMessageCallback`: the message is plain text, not a format.
+pub type LogMessage3 = Option<unsafe extern "C" fn(ComponentEnvironment, Status, FmiString, FmiString)>;
 
 /// `fmi2Type`.
 #[repr(C)]

@@ -1,12 +1,19 @@
-//! The importer's logger, copied at instantiation, filtered by `fmi2SetDebugLogging`.
+//! The importer's logger, copied at instantiation, filtered by `fmi2SetDebugLogging` (or
+//! `fmi3SetDebugLogging`).
 
 use crate::description::LOG_CATEGORIES;
-use crate::ffi::{CallbackFunctions, CallbackLogger, ComponentEnvironment, Status};
+use crate::ffi::{CallbackFunctions, CallbackLogger, ComponentEnvironment, LogMessage3, Status};
 use std::ffi::CString;
+
+/// The importer's function: FMI 2.0's takes a printf format, FMI 3.0's plain text.
+enum Callback {
+    Fmi2(CallbackLogger),
+    Fmi3(LogMessage3),
+}
 
 /// Where and what an instance logs.
 pub struct Logger {
-    callback: CallbackLogger,
+    callback: Callback,
     environment: ComponentEnvironment,
     instance_name: CString,
     debug: bool,
@@ -20,8 +27,24 @@ impl Logger {
     /// Copies the callbacks; debug logging starts as the importer asked.
     pub fn new(functions: Option<&CallbackFunctions>, instance_name: &str, debug: bool) -> Self {
         Logger {
-            callback: functions.and_then(|f| f.logger),
+            callback: Callback::Fmi2(functions.and_then(|f| f.logger)),
             environment: functions.map_or(std::ptr::null_mut(), |f| f.component_environment),
+            instance_name: CString::new(instance_name.replace('\0', "")).unwrap_or_default(),
+            debug,
+            enabled: [true; LOG_CATEGORIES.len()],
+        }
+    }
+
+    /// The FMI 3.0 logger `log_message` with its `environment`.
+    pub fn new3(
+        log_message: LogMessage3,
+        environment: ComponentEnvironment,
+        instance_name: &str,
+        debug: bool,
+    ) -> Self {
+        Logger {
+            callback: Callback::Fmi3(log_message),
+            environment,
             instance_name: CString::new(instance_name.replace('\0', "")).unwrap_or_default(),
             debug,
             enabled: [true; LOG_CATEGORIES.len()],
@@ -57,22 +80,30 @@ impl Logger {
         if !(always || (self.debug && self.enabled[category])) {
             return;
         }
-        let Some(callback) = self.callback else {
-            return;
-        };
-        // The message is a printf format for the importer: escape '%' rather than pass
-        // varargs, so that loggers that print the format unformatted still read right.
-        let text = CString::new(message.replace('%', "%%").replace('\0', "")).unwrap_or_default();
         let cat = CString::new(LOG_CATEGORIES[category].0).unwrap_or_default();
-        // SAFETY: the callback was supplied by the importer for exactly this use.
-        unsafe {
-            callback(
-                self.environment,
-                self.instance_name.as_ptr(),
-                status,
-                cat.as_ptr(),
-                text.as_ptr(),
-            );
+        match self.callback {
+            Callback::Fmi2(Some(callback)) => {
+                // The message is a printf format for the importer: escape '%' rather than
+                // pass varargs, so that loggers that print the format unformatted still
+                // read right.
+                let text = CString::new(message.replace('%', "%%").replace('\0', "")).unwrap_or_default();
+                // SAFETY: the callback was supplied by the importer for exactly this use.
+                unsafe {
+                    callback(
+                        self.environment,
+                        self.instance_name.as_ptr(),
+                        status,
+                        cat.as_ptr(),
+                        text.as_ptr(),
+                    );
+                }
+            }
+            Callback::Fmi3(Some(callback)) => {
+                let text = CString::new(message.replace('\0', "")).unwrap_or_default();
+                // SAFETY: as for FMI 2.0; FMI 3.0 has no Pending status to pass.
+                unsafe { callback(self.environment, status, cat.as_ptr(), text.as_ptr()) }
+            }
+            Callback::Fmi2(None) | Callback::Fmi3(None) => {}
         }
     }
 }

@@ -69,17 +69,53 @@ pub const PLANTS: &[Plant] = &[
     },
 ];
 
-/// The model description a built plant library generates (its `fmusynModelDescription`
-/// symbol, exported by `export_fmu!` beside the fmi2 functions). The packager reads it from
-/// the library instead of linking the plant crates, whose fmi2 symbols would collide.
-pub fn model_description(library: &Path) -> Result<String, String> {
+/// An FMI version the plants are packaged for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Version {
+    Fmi2,
+    Fmi3,
+}
+
+impl Version {
+    /// Both, in the order the packager writes them.
+    pub const ALL: [Version; 2] = [Version::Fmi2, Version::Fmi3];
+
+    /// The folder under the target directory: `fmu` (FMI 2.0) or `fmu3`.
+    pub fn folder(self) -> &'static str {
+        match self {
+            Version::Fmi2 => "fmu",
+            Version::Fmi3 => "fmu3",
+        }
+    }
+
+    /// The platform directory of the binaries.
+    pub fn platform(self) -> &'static str {
+        match self {
+            Version::Fmi2 => LINUX64,
+            Version::Fmi3 => X86_64_LINUX,
+        }
+    }
+
+    fn symbol(self) -> &'static [u8] {
+        match self {
+            Version::Fmi2 => b"fmusynModelDescription",
+            Version::Fmi3 => b"fmusynModelDescription3",
+        }
+    }
+}
+
+/// The model description of `version` a built plant library generates (its
+/// `fmusynModelDescription` or `fmusynModelDescription3` symbol, exported by `export_fmu!`
+/// beside the fmi2 and fmi3 functions). The packager reads it from the library instead of
+/// linking the plant crates, whose FMI symbols would collide.
+pub fn model_description(library: &Path, version: Version) -> Result<String, String> {
     let err = |e: &dyn std::fmt::Display| format!("{}: {e}", library.display());
     // SAFETY: the library is one of this workspace's plant libraries, built just before;
     // loading it runs no initializer, and the symbol has the signature export_fmu! gives it.
     unsafe {
         let lib = libloading::Library::new(library).map_err(|e| err(&e))?;
         let f: libloading::Symbol<unsafe extern "C" fn() -> *const std::ffi::c_char> =
-            lib.get(b"fmusynModelDescription").map_err(|e| err(&e))?;
+            lib.get(version.symbol()).map_err(|e| err(&e))?;
         let xml = std::ffi::CStr::from_ptr(f())
             .to_str()
             .map_err(|e| err(&e))?

@@ -1,7 +1,8 @@
 //! `cargo run -p fmu-pack`: builds every plant library in release mode and writes
-//! `target/fmu/<ModelName>.fmu`.
+//! `target/fmu/<ModelName>.fmu` (FMI 2.0) and `target/fmu3/<ModelName>.fmu` (FMI 3.0), the
+//! same library in both.
 
-use fmu_pack::{LINUX64, PLANTS, model_description, write_fmu};
+use fmu_pack::{PLANTS, Version, model_description, write_fmu};
 use std::path::PathBuf;
 use std::process::{Command, ExitCode};
 
@@ -34,23 +35,27 @@ fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     }
-    for plant in PLANTS {
-        let library = target
-            .join("release")
-            .join(format!("lib{}.so", plant.package.replace('-', "_")));
-        let fmu = target.join("fmu").join(format!("{}.fmu", plant.identifier));
-        let xml = match model_description(&library) {
-            Ok(xml) => xml,
-            Err(e) => {
-                eprintln!("fmu-pack: {e}");
+    for version in Version::ALL {
+        for plant in PLANTS {
+            let library = target
+                .join("release")
+                .join(format!("lib{}.so", plant.package.replace('-', "_")));
+            let fmu = target
+                .join(version.folder())
+                .join(format!("{}.fmu", plant.identifier));
+            let xml = match model_description(&library, version) {
+                Ok(xml) => xml,
+                Err(e) => {
+                    eprintln!("fmu-pack: {e}");
+                    return ExitCode::FAILURE;
+                }
+            };
+            if let Err(e) = write_fmu(&fmu, &xml, &library, plant.identifier, version.platform()) {
+                eprintln!("fmu-pack: cannot write {}: {e}", fmu.display());
                 return ExitCode::FAILURE;
             }
-        };
-        if let Err(e) = write_fmu(&fmu, &xml, &library, plant.identifier, LINUX64) {
-            eprintln!("fmu-pack: cannot write {}: {e}", fmu.display());
-            return ExitCode::FAILURE;
+            println!("{}", fmu.strip_prefix(&workspace).unwrap_or(&fmu).display());
         }
-        println!("{}", fmu.strip_prefix(&workspace).unwrap_or(&fmu).display());
     }
     ExitCode::SUCCESS
 }

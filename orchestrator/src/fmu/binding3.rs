@@ -47,6 +47,7 @@ fn_table! {
         set_boolean = "fmi3SetBoolean": fn(Component, Vrs, usize, *const bool, usize) -> RawStatus;
         set_string = "fmi3SetString": fn(Component, Vrs, usize, *const *const c_char, usize) -> RawStatus;
         set_binary = "fmi3SetBinary": fn(Component, Vrs, usize, *const usize, *const *const u8, usize) -> RawStatus;
+        get_directional_derivative = "fmi3GetDirectionalDerivative": fn(Component, Vrs, usize, Vrs, usize, *const f64, usize, *mut f64, usize) -> RawStatus;
     }
 }
 

@@ -294,7 +294,7 @@ impl Instance {
         dv_unknown: &mut [f64],
     ) -> Result<(), FmuError> {
         if self.is_fmi3() {
-            return self.get_directional_derivative3();
+            return self.get_directional_derivative3(unknowns, knowns, dv_known, dv_unknown);
         }
         assert_eq!(knowns.len(), dv_known.len());
         assert_eq!(unknowns.len(), dv_unknown.len());

@@ -568,12 +568,39 @@ impl Instance {
         Ok(())
     }
 
-    pub(super) fn get_directional_derivative3(&mut self) -> Result<(), FmuError> {
-        Err(FmuError::Variable {
-            fmu: self.label.to_string(),
-            reason: "directional derivatives of FMI 3.0 FMUs are not used (linearize by central differences)"
-                .into(),
+    /// `fmi3GetDirectionalDerivative` over Float64 scalars (what [`crate::linearize`]
+    /// asks for when the FMU provides it and has no real arrays).
+    pub(super) fn get_directional_derivative3(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        dv_known: &[f64],
+        dv_unknown: &mut [f64],
+    ) -> Result<(), FmuError> {
+        assert_eq!(knowns.len(), dv_known.len());
+        assert_eq!(unknowns.len(), dv_unknown.len());
+        for vr in unknowns.iter().chain(knowns) {
+            let (v, name) = self.slot(*vr)?;
+            if v.ty != Fmi3Type::Float64 || v.elements != 1 {
+                return Err(self.mismatch(name, v.ty, "a Float64 scalar, as directional derivatives need"));
+            }
+        }
+        let b = self.b3();
+        // SAFETY: each buffer has the length passed beside it.
+        self.invoke("fmi3GetDirectionalDerivative", true, || unsafe {
+            (b.common.get_directional_derivative)(
+                self.component,
+                unknowns.as_ptr(),
+                unknowns.len(),
+                knowns.as_ptr(),
+                knowns.len(),
+                dv_known.as_ptr(),
+                dv_known.len(),
+                dv_unknown.as_mut_ptr(),
+                dv_unknown.len(),
+            )
         })
+        .map(drop)
     }
 
     pub(super) fn do_step3(&mut self, h: f64) -> Result<(), FmuError> {
