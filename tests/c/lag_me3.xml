@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="3.0" modelName="LagME" instantiationToken="{3f6a2b8e-91c4-4d57-a0e2-lagme0000001}"
     generationTool="hand-written C">
-  <ModelExchange modelIdentifier="lag_me" completedIntegratorStepNotNeeded="true"/>
+  <ModelExchange modelIdentifier="lag_me" needsCompletedIntegratorStep="false"/>
   <ModelVariables>
     <Float64 name="time" valueReference="999" causality="independent" variability="continuous"/>
     <Float64 name="u" valueReference="0" causality="input" variability="continuous" start="0"/>

@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="3.0" modelName="Stair" instantiationToken="{0d1c9a1e-73b2-4f0a-8e1e-stair0000001}"
     generationTool="hand-written C">
-  <ModelExchange modelIdentifier="stair"/>
+  <ModelExchange modelIdentifier="stair" needsCompletedIntegratorStep="true"/>
   <CoSimulation modelIdentifier="stair" canHandleVariableCommunicationStepSize="true"/>
   <DefaultExperiment startTime="0" stopTime="10" stepSize="0.5"/>
   <ModelVariables>

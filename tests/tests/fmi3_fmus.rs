@@ -298,7 +298,7 @@ fn fmi3_fmus_with_clocks_or_only_scheduled_execution_are_refused_in_one_line() {
             "variable 'y' is clocked",
         ),
         (
-            xml.replace("<ModelExchange modelIdentifier=\"stair\"/>", "<ScheduledExecution modelIdentifier=\"stair\"/>")
+            xml.replace("<ModelExchange modelIdentifier=\"stair\" needsCompletedIntegratorStep=\"true\"/>", "<ScheduledExecution modelIdentifier=\"stair\"/>")
                 .replace("<CoSimulation modelIdentifier=\"stair\" canHandleVariableCommunicationStepSize=\"true\"/>", ""),
             "only ScheduledExecution is declared",
         ),

@@ -1,10 +1,13 @@
 //! Our FMUs in an independent importer: the `fmi` crate (rust-fmi) loads, initializes and
-//! steps the launcher and F-16 FMUs, and gets the same numbers as fmusyn.
+//! steps the launcher and F-16 FMUs, FMI 2.0 and FMI 3.0, and gets the same numbers as
+//! fmusyn.
 
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common};
+use fmi::fmi3::import::Fmi3Import;
+use fmi::fmi3::{CoSimulation as CoSimulation3, Common as Common3, Fmi3Model, GetSet};
 use fmi::traits::FmiImport;
-use fmusyn_tests::fmu;
+use fmusyn_tests::{fmu, fmu3};
 use orchestrator::drive::Drive;
 use orchestrator::fmu::{Fmu, Kind};
 use orchestrator::simulate::{Setup, initialize, run};
@@ -37,6 +40,38 @@ fn rust_fmi_steps_like_fmusyn(name: &str, starts: &[(&str, f64)], watched: [&str
     let mut theirs = [0.0; 2];
     cs.get_real(&[vr(watched[0]), vr(watched[1])], &mut theirs)
         .unwrap();
+
+    // The FMI 3.0 form of the same FMU, through rust-fmi's FMI 3.0 importer.
+    let import3: Fmi3Import = fmi::import::from_path(fmu3(name)).expect("rust-fmi loads the FMI 3.0 FMU");
+    let mut cs3 = import3
+        .instantiate_cs("rust-fmi", false, true, false, false, &[])
+        .expect("instantiate FMI 3.0");
+    assert_eq!(Common3::get_version(&cs3), "3.0");
+    cs3.set_float64(&names, &values).unwrap();
+    Common3::enter_initialization_mode(&mut cs3, None, 0.0, None).unwrap();
+    Common3::exit_initialization_mode(&mut cs3).unwrap();
+    let (mut event, mut terminate, mut early, mut last) = (false, false, false, 0.0);
+    for k in 0..200 {
+        let (t, next) = (k as f64 * h, (k + 1) as f64 * h);
+        CoSimulation3::do_step(
+            &mut cs3,
+            t,
+            next - t,
+            true,
+            &mut event,
+            &mut terminate,
+            &mut early,
+            &mut last,
+        )
+        .unwrap();
+    }
+    let mut theirs3 = [0.0; 2];
+    cs3.get_float64(&[vr(watched[0]), vr(watched[1])], &mut theirs3)
+        .unwrap();
+    assert_eq!(
+        theirs3, theirs,
+        "rust-fmi steps the FMI 3.0 form to the bits of the FMI 2.0 one"
+    );
 
     let setup = Setup {
         start_time: 0.0,

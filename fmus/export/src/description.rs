@@ -73,7 +73,8 @@ fn body(table: &ModelTable) -> String {
         "  <CoSimulation modelIdentifier=\"{id}\" canHandleVariableCommunicationStepSize=\"true\" \
          canInterpolateInputs=\"false\" maxOutputDerivativeOrder=\"0\" canRunAsynchronuously=\"false\" {common}/>"
     );
-    units_categories_experiment(&mut x, table);
+    unit_definitions(&mut x, table);
+    categories_experiment(&mut x, table);
     x.push_str("  <ModelVariables>\n");
     for (vr, v) in table.variables.iter().enumerate() {
         let _ = write!(
@@ -105,7 +106,7 @@ fn body(table: &ModelTable) -> String {
         } else {
             ">\n      <Real"
         });
-        value_attributes(&mut x, v);
+        value_attributes(&mut x, v, "unit");
         if let Some(s) = v.derivative_of {
             let _ = write!(x, " derivative=\"{}\"", s + 1);
         }
@@ -120,9 +121,14 @@ fn body(table: &ModelTable) -> String {
     x
 }
 
-/// `UnitDefinitions`, `LogCategories` and `DefaultExperiment`, the same in both versions.
-fn units_categories_experiment(x: &mut String, table: &ModelTable) {
-    let units: BTreeSet<&str> = table.variables.iter().filter_map(|v| v.unit.as_deref()).collect();
+/// The units the variables use, in order.
+fn units(table: &ModelTable) -> BTreeSet<&str> {
+    table.variables.iter().filter_map(|v| v.unit.as_deref()).collect()
+}
+
+/// `UnitDefinitions`, the same in both versions.
+fn unit_definitions(x: &mut String, table: &ModelTable) {
+    let units = units(table);
     if !units.is_empty() {
         x.push_str("  <UnitDefinitions>\n");
         for u in units {
@@ -130,6 +136,10 @@ fn units_categories_experiment(x: &mut String, table: &ModelTable) {
         }
         x.push_str("  </UnitDefinitions>\n");
     }
+}
+
+/// `LogCategories` and `DefaultExperiment`, the same in both versions.
+fn categories_experiment(x: &mut String, table: &ModelTable) {
     x.push_str("  <LogCategories>\n");
     for (name, text) in LOG_CATEGORIES {
         let _ = writeln!(x, "    <Category name=\"{name}\" description=\"{text}\"/>");
@@ -152,8 +162,9 @@ fn causality(c: Causality) -> &'static str {
 }
 
 /// A variable's start, unit and range: an integer's start, min and max as whole numbers
-/// (no unit or nominal), a real's start, unit, min, max and nominal.
-fn value_attributes(x: &mut String, v: &Variable) {
+/// (no unit or nominal), a real's start, unit (as `unit`, or as the `declaredType` named
+/// after it), min, max and nominal.
+fn value_attributes(x: &mut String, v: &Variable, unit_key: &str) {
     if v.integer {
         for (key, val) in [("start", v.start), ("min", v.min), ("max", v.max)] {
             if let Some(val) = val {
@@ -166,7 +177,7 @@ fn value_attributes(x: &mut String, v: &Variable) {
         let _ = write!(x, " start=\"{s:?}\"");
     }
     if let Some(u) = &v.unit {
-        let _ = write!(x, " unit=\"{}\"", esc(u));
+        let _ = write!(x, " {unit_key}=\"{}\"", esc(u));
     }
     for (key, val) in [("min", v.min), ("max", v.max), ("nominal", v.nominal)] {
         if let Some(val) = val {

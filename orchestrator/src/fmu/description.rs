@@ -41,6 +41,8 @@ pub struct ModelDescription {
     fmi3: Vec<fmi3::Declared>,
     /// FMI 3.0: the model structure by value reference.
     structure3: fmi3::Structure,
+    /// FMI 3.0: the unit of each float type of `TypeDefinitions`, by type name.
+    type_units3: HashMap<String, String>,
 }
 
 /// A Co-Simulation or Model Exchange element: the library name and its flags.

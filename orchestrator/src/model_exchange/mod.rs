@@ -304,10 +304,14 @@ impl<'i> Integrator<'i> {
             TimeBase::Sampled => None,
         };
         let n = nx + feedback.as_ref().map_or(0, Feedback::order);
-        let step_calls = !md
+        // FMI 2.0 says when the call may be left out, FMI 3.0 when it is needed.
+        let step_calls = md
             .model_exchange
             .as_ref()
-            .is_some_and(|me| me.flag("completedIntegratorStepNotNeeded"));
+            .is_none_or(|me| match md.fmi_version.trim() {
+                "2.0" => !me.flag("completedIntegratorStepNotNeeded"),
+                _ => me.flag("needsCompletedIntegratorStep"),
+            });
         let mut me = Integrator {
             inst,
             options,

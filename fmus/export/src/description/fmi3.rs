@@ -3,7 +3,7 @@
 //! them, and the model structure by value reference. The instantiation token is the FMI 2.0
 //! GUID, so one library answers both with the same check.
 
-use super::{causality, esc, guid, units_categories_experiment, value_attributes};
+use super::{categories_experiment, causality, esc, guid, unit_definitions, units, value_attributes};
 use crate::variables::{Initial, ModelTable, Variability};
 use std::fmt::Write;
 
@@ -36,18 +36,29 @@ pub fn model_description3(table: &ModelTable) -> String {
     );
     let _ = writeln!(
         x,
-        "  <ModelExchange modelIdentifier=\"{id}\" completedIntegratorStepNotNeeded=\"true\" {common}/>"
+        "  <ModelExchange modelIdentifier=\"{id}\" needsCompletedIntegratorStep=\"false\" {common}/>"
     );
     let _ = writeln!(
         x,
         "  <CoSimulation modelIdentifier=\"{id}\" canHandleVariableCommunicationStepSize=\"true\" \
          hasEventMode=\"false\" maxOutputDerivativeOrder=\"0\" {common}/>"
     );
-    units_categories_experiment(&mut x, table);
+    unit_definitions(&mut x, table);
+    // A Float64 type per unit, which the variables name as their declaredType (the style
+    // of Modelica tools' exports, and the form every FMI 3.0 importer reads).
+    let units = units(table);
+    if !units.is_empty() {
+        x.push_str("  <TypeDefinitions>\n");
+        for u in units {
+            let _ = writeln!(x, "    <Float64Type name=\"{0}\" unit=\"{0}\"/>", esc(u));
+        }
+        x.push_str("  </TypeDefinitions>\n");
+    }
+    categories_experiment(&mut x, table);
     x.push_str("  <ModelVariables>\n");
     let _ = writeln!(
         x,
-        "    <Float64 name=\"time\" valueReference=\"{}\" causality=\"independent\" variability=\"continuous\" unit=\"s\"/>",
+        "    <Float64 name=\"time\" valueReference=\"{}\" causality=\"independent\" variability=\"continuous\"/>",
         time_value_reference(table)
     );
     for (vr, v) in table.variables.iter().enumerate() {
@@ -78,7 +89,7 @@ pub fn model_description3(table: &ModelTable) -> String {
         if !v.description.is_empty() {
             let _ = write!(x, " description=\"{}\"", esc(&v.description));
         }
-        value_attributes(&mut x, v);
+        value_attributes(&mut x, v, "declaredType");
         if let Some(s) = v.derivative_of {
             let _ = write!(x, " derivative=\"{s}\"");
         }
@@ -124,6 +135,8 @@ mod tests {
         assert!(xml.contains("start=\"2\" min=\"1\" max=\"3\""));
         let der = table.derivatives[0];
         assert!(xml.contains(&format!("derivative=\"{x}\"")), "{xml}");
+        assert!(xml.contains("<Float64Type name=\"m\" unit=\"m\"/>"), "{xml}");
+        assert!(xml.contains("declaredType=\"m\""), "{xml}");
         assert!(xml.contains(&format!("<ContinuousStateDerivative valueReference=\"{der}\"/>")));
         assert!(xml.contains(&format!("<Output valueReference=\"{x}\"/>")));
         let time = time_value_reference(&table);

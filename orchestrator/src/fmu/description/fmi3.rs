@@ -229,6 +229,11 @@ impl ModelDescription {
                 d.starts.push(get("value").unwrap_or_default());
             }
             ("EnumerationType", Some("TypeDefinitions")) => self.current_type = get("name"),
+            ("Float64Type" | "Float32Type", Some("TypeDefinitions")) => {
+                if let (Some(t), Some(u)) = (get("name"), get("unit")) {
+                    self.type_units3.insert(t, u);
+                }
+            }
             ("Item", Some("EnumerationType")) => self.enumeration_item(a)?,
             (
                 section @ ("Output" | "ContinuousStateDerivative" | "EventIndicator"),
@@ -291,6 +296,11 @@ impl ModelDescription {
                 })
                 .collect::<Result<Vec<usize>, String>>()?;
             let start = self.variables.len();
+            let mut d = d.clone();
+            if d.var.unit.is_none() {
+                // A variable without a unit of its own has its declared type's.
+                d.var.unit = (d.var.declared_type.as_ref()).and_then(|t| self.type_units3.get(t).cloned());
+            }
             if sizes.is_empty() {
                 let mut var = d.var.clone();
                 if let Some(s) = d.starts.first() {
@@ -396,11 +406,12 @@ mod tests {
 <fmiModelDescription fmiVersion="3.0" modelName="Ball" instantiationToken="{tok}">
   <ModelExchange modelIdentifier="ball" providesDirectionalDerivatives="false"/>
   <TypeDefinitions>
+    <Float64Type name="Height" unit="m"/>
     <EnumerationType name="Mode"><Item name="off" value="0"/><Item name="on" value="1"/></EnumerationType>
   </TypeDefinitions>
   <ModelVariables>
     <Float64 name="time" valueReference="0" causality="independent" variability="continuous"/>
-    <Float64 name="h" valueReference="1" causality="output" start="1" initial="exact"/>
+    <Float64 name="h" valueReference="1" causality="output" start="1" initial="exact" declaredType="Height"/>
     <Float64 name="der(h)" valueReference="2" derivative="1"/>
     <UInt16 name="n" valueReference="3" causality="structuralParameter" variability="fixed" start="2"/>
     <Float32 name="x" valueReference="4" causality="output" start="0.5 1.5" initial="exact">
@@ -466,6 +477,11 @@ mod tests {
         );
         assert_eq!(md.variable("m[2,1]").unwrap().start.as_deref(), Some("4"));
         assert_eq!(md.variable("n").unwrap().variability, "fixed");
+        assert_eq!(
+            md.variable("h").unwrap().unit.as_deref(),
+            Some("m"),
+            "the declared type's unit"
+        );
         assert_eq!(md.variable("label").unwrap().start.as_deref(), Some("hi"));
         assert_eq!(md.variable("mode").unwrap().var_type, VarType::Enumeration);
         assert_eq!(md.enumeration_items(md.variable("mode").unwrap()).len(), 2);
