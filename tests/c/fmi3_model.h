@@ -185,73 +185,48 @@ TYPED(UInt32, uint32_t, T_UINT32, xi)
 TYPED(Int64, int64_t, T_INT64, xi)
 TYPED(UInt64, uint64_t, T_UINT64, xi)
 
-/* Float64, Int32, Boolean and String: the model's own arrays first, then EXTRA arrays. */
-EXPORT fmi3Status fmi3GetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, double v[], size_t nv) {
-    Model *m = c;
-    size_t at = 0;
-    model_derivatives(m);
-    for (size_t k = 0; k < nvr; k++) {
-        const Extra *e = extra(vr[k], T_FLOAT64);
-        if (e != NULL) {
-            if (at + e->n > nv) return fail(m, "too few values");
-            for (size_t j = 0; j < e->n; j++) v[at++] = m->xf[e->offset + j];
-        } else if (vr[k] < (unsigned)NR && at < nv) {
-            v[at++] = m->r[vr[k]];
-        } else {
-            return fail(m, "unknown value reference");
-        }
+/* Float64 and Int32: an EXTRA array, else the model's own array ARR (vr BASE + k is
+ * ARR[k], k < N). Boolean and String: the model's own arrays only. */
+#define NATIVE(Name, T, TYPE, ARR, BASE, N)                                                                           \
+    EXPORT fmi3Status fmi3Get##Name(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, T v[], size_t nv) {        \
+        Model *m = c;                                                                                                 \
+        size_t at = 0;                                                                                                \
+        model_derivatives(m);                                                                                         \
+        for (size_t k = 0; k < nvr; k++) {                                                                            \
+            const Extra *e = extra(vr[k], TYPE);                                                                      \
+            if (e != NULL) {                                                                                          \
+                if (at + e->n > nv) return fail(m, "too few values");                                                 \
+                for (size_t j = 0; j < e->n; j++) v[at++] = (T)m->STORE_OF_##TYPE[e->offset + j];                    \
+            } else if (vr[k] >= (BASE) && vr[k] < (BASE) + (unsigned)(N) && at < nv) {                               \
+                v[at++] = m->ARR[vr[k] - (BASE)];                                                                     \
+            } else {                                                                                                  \
+                return fail(m, "unknown value reference");                                                            \
+            }                                                                                                         \
+        }                                                                                                             \
+        return at == nv ? fmi3OK : fail(m, "wrong number of values");                                                 \
+    }                                                                                                                 \
+    EXPORT fmi3Status fmi3Set##Name(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const T v[], size_t nv) { \
+        Model *m = c;                                                                                                 \
+        size_t at = 0;                                                                                                \
+        for (size_t k = 0; k < nvr; k++) {                                                                            \
+            const Extra *e = extra(vr[k], TYPE);                                                                      \
+            if (e != NULL) {                                                                                          \
+                if (at + e->n > nv) return fail(m, "too few values");                                                 \
+                for (size_t j = 0; j < e->n; j++) m->STORE_OF_##TYPE[e->offset + j] = v[at++];                       \
+            } else if (vr[k] >= (BASE) && vr[k] < (BASE) + (unsigned)(N) && at < nv) {                               \
+                m->ARR[vr[k] - (BASE)] = v[at++];                                                                     \
+            } else {                                                                                                  \
+                return fail(m, "unknown value reference");                                                            \
+            }                                                                                                         \
+        }                                                                                                             \
+        return at == nv ? fmi3OK : fail(m, "wrong number of values");                                                 \
     }
-    return at == nv ? fmi3OK : fail(m, "wrong number of values");
-}
-EXPORT fmi3Status fmi3SetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const double v[], size_t nv) {
-    Model *m = c;
-    size_t at = 0;
-    for (size_t k = 0; k < nvr; k++) {
-        const Extra *e = extra(vr[k], T_FLOAT64);
-        if (e != NULL) {
-            if (at + e->n > nv) return fail(m, "too few values");
-            for (size_t j = 0; j < e->n; j++) m->xf[e->offset + j] = v[at++];
-        } else if (vr[k] < (unsigned)NR && at < nv) {
-            m->r[vr[k]] = v[at++];
-        } else {
-            return fail(m, "unknown value reference");
-        }
-    }
-    return at == nv ? fmi3OK : fail(m, "wrong number of values");
-}
-EXPORT fmi3Status fmi3GetInt32(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, int32_t v[], size_t nv) {
-    Model *m = c;
-    size_t at = 0;
-    model_derivatives(m);
-    for (size_t k = 0; k < nvr; k++) {
-        const Extra *e = extra(vr[k], T_INT32);
-        if (e != NULL) {
-            if (at + e->n > nv) return fail(m, "too few values");
-            for (size_t j = 0; j < e->n; j++) v[at++] = (int32_t)m->xi[e->offset + j];
-        } else if (vr[k] >= 1000 && vr[k] < 1000u + NI && at < nv) {
-            v[at++] = m->i[vr[k] - 1000];
-        } else {
-            return fail(m, "unknown value reference");
-        }
-    }
-    return at == nv ? fmi3OK : fail(m, "wrong number of values");
-}
-EXPORT fmi3Status fmi3SetInt32(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const int32_t v[], size_t nv) {
-    Model *m = c;
-    size_t at = 0;
-    for (size_t k = 0; k < nvr; k++) {
-        const Extra *e = extra(vr[k], T_INT32);
-        if (e != NULL) {
-            if (at + e->n > nv) return fail(m, "too few values");
-            for (size_t j = 0; j < e->n; j++) m->xi[e->offset + j] = v[at++];
-        } else if (vr[k] >= 1000 && vr[k] < 1000u + NI && at < nv) {
-            m->i[vr[k] - 1000] = v[at++];
-        } else {
-            return fail(m, "unknown value reference");
-        }
-    }
-    return at == nv ? fmi3OK : fail(m, "wrong number of values");
-}
+
+#define STORE_OF_T_FLOAT64 xf
+#define STORE_OF_T_INT32 xi
+NATIVE(Float64, double, T_FLOAT64, r, 0u, NR)
+NATIVE(Int32, int32_t, T_INT32, i, 1000u, NI)
+
 EXPORT fmi3Status fmi3GetBoolean(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, fmi3Boolean v[], size_t nv) {
     Model *m = c;
     model_derivatives(m);

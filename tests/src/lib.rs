@@ -212,6 +212,56 @@ pub fn on_grid(path: &Path, name: &str, grid: &[f64]) -> Vec<f64> {
         .collect()
 }
 
+/// Checks the bouncing ball's run `out` (`tests/c/bouncing.c`): its `t_bounce` steps at
+/// the analytic bounce times. Returns the number of bounces.
+pub fn assert_analytic_bounces(out: &Path) -> usize {
+    let (names, rows) = read_cells(out);
+    let mut seen: Vec<f64> = column(&names, &rows, "t_bounce");
+    seen.dedup();
+    seen.retain(|&t| t > 0.0);
+    // h(0) = 1, g = 9.81, e = 0.7: the first bounce at t1 = sqrt(2 h0 / g), then flights
+    // of 2 e^k v1 / g with v1 = g t1, until the speed after a bounce is below 0.1 m/s.
+    let (g, e) = (9.81f64, 0.7f64);
+    let t1 = (2.0 / g).sqrt();
+    let v1 = g * t1;
+    let mut analytic = vec![t1];
+    let mut k = 1;
+    while e.powi(k) * v1 >= 0.1 {
+        let last = *analytic.last().unwrap();
+        analytic.push(last + 2.0 * e.powi(k) * v1 / g);
+        k += 1;
+    }
+    assert_eq!(
+        seen.len(),
+        analytic.len(),
+        "bounces {seen:?}, analytic {analytic:?}"
+    );
+    for (s, a) in seen.iter().zip(&analytic) {
+        assert!((s - a).abs() < 1e-8, "bounce at {s}, analytic {a}");
+    }
+    analytic.len()
+}
+
+/// Checks the ball's height in `out` against FMPy's Model Exchange run of `fmu` (CVode at
+/// the same tolerance) on the same grid, within 1e-7 m.
+pub fn assert_ball_height_as_fmpy(fmu: &Path, out: &Path) {
+    let theirs = out.with_file_name("fmpy.csv");
+    fmpy_simulate(
+        fmu,
+        3.0,
+        0.01,
+        &theirs,
+        &["--fmi-type", "ModelExchange", "--relative-tolerance", "1e-10"],
+    );
+    let grid: Vec<f64> = (0..=300).map(|k| k as f64 * 0.01).collect();
+    let worst = on_grid(out, "h", &grid)
+        .iter()
+        .zip(on_grid(&theirs, "h", &grid))
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-7, "h differs from FMPy's by up to {worst:e} m");
+}
+
 /// Compiles the C test FMU `tests/c/<model>.c` with preprocessor `defines` and packages
 /// it with `tests/c/<model>.xml` as `file_name` (model identifier `<model>`). The FMU
 /// lives in the returned directory.

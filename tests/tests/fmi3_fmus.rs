@@ -4,7 +4,8 @@
 //! FMPy, and against the FMI 2.0 form of the same C model where there is one.
 
 use fmusyn_tests::{
-    LAG_PI_PROBLEM, c_fmu, c_fmu3, column, fmpy_simulate, fmusyn, fmusyn_ok, on_grid, read_cells, zip_with,
+    LAG_PI_PROBLEM, assert_analytic_bounces, assert_ball_height_as_fmpy, c_fmu, c_fmu3, column,
+    fmpy_simulate, fmusyn, fmusyn_ok, on_grid, read_cells, zip_with,
 };
 use std::path::Path;
 
@@ -28,45 +29,8 @@ fn an_fmi3_ball_bounces_at_the_analytic_times_and_as_fmpy_and_its_fmi2_form() {
         &["simulate", fmu.to_str().unwrap(), "--output", "ball.csv"],
     );
     let out = dir.path().join("ball.csv");
-    let (names, rows) = read_cells(&out);
-    let mut seen = column(&names, &rows, "t_bounce");
-    seen.dedup();
-    seen.retain(|&t| t > 0.0);
-    let (g, e) = (9.81f64, 0.7f64);
-    let t1 = (2.0 / g).sqrt();
-    let v1 = g * t1;
-    let mut analytic = vec![t1];
-    let mut k = 1;
-    while e.powi(k) * v1 >= 0.1 {
-        let last = *analytic.last().unwrap();
-        analytic.push(last + 2.0 * e.powi(k) * v1 / g);
-        k += 1;
-    }
-    assert_eq!(
-        seen.len(),
-        analytic.len(),
-        "bounces {seen:?}, analytic {analytic:?}"
-    );
-    for (s, a) in seen.iter().zip(&analytic) {
-        assert!((s - a).abs() < 1e-8, "bounce at {s}, analytic {a}");
-    }
-
-    let theirs = dir.path().join("fmpy.csv");
-    fmpy_simulate(
-        &fmu,
-        3.0,
-        0.01,
-        &theirs,
-        &["--fmi-type", "ModelExchange", "--relative-tolerance", "1e-10"],
-    );
-    let grid: Vec<f64> = (0..=300).map(|k| k as f64 * 0.01).collect();
-    let ours = on_grid(&out, "h", &grid);
-    let worst = ours
-        .iter()
-        .zip(on_grid(&theirs, "h", &grid))
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0, f64::max);
-    assert!(worst < 1e-7, "h differs from FMPy's by up to {worst:e} m");
+    assert_analytic_bounces(&out);
+    assert_ball_height_as_fmpy(&fmu, &out);
 
     let (dir2, fmu2) = c_fmu("bouncing", "BouncingBall.fmu", &[]);
     fmusyn_ok(

@@ -3,7 +3,10 @@
 //! FMI 2.0 variable type. Each is checked against a closed form where one exists and
 //! against FMPy (whose Model Exchange runs use CVode).
 
-use fmusyn_tests::{c_fmu, column, fmpy_simulate, fmusyn, fmusyn_ok, on_grid, read_cells};
+use fmusyn_tests::{
+    assert_analytic_bounces, assert_ball_height_as_fmpy, c_fmu, column, fmpy_simulate, fmusyn, fmusyn_ok,
+    on_grid, read_cells,
+};
 
 /// The Model Exchange statistics line of `simulate --stats`: steps, derivative
 /// evaluations, events.
@@ -36,53 +39,14 @@ fn a_model_exchange_only_ball_bounces_at_the_analytic_times() {
         ],
     );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let (names, rows) = read_cells(&out);
-    let mut seen: Vec<f64> = column(&names, &rows, "t_bounce");
-    seen.dedup();
-    seen.retain(|&t| t > 0.0);
-    // h(0) = 1, g = 9.81, e = 0.7: the first bounce at t1 = sqrt(2 h0 / g), then flights
-    // of 2 e^k v1 / g with v1 = g t1, until the speed after a bounce is below 0.1 m/s.
-    let (g, e) = (9.81f64, 0.7f64);
-    let t1 = (2.0 / g).sqrt();
-    let v1 = g * t1;
-    let mut analytic = vec![t1];
-    let mut k = 1;
-    while e.powi(k) * v1 >= 0.1 {
-        let last = *analytic.last().unwrap();
-        analytic.push(last + 2.0 * e.powi(k) * v1 / g);
-        k += 1;
-    }
-    assert_eq!(
-        seen.len(),
-        analytic.len(),
-        "bounces {seen:?}, analytic {analytic:?}"
-    );
-    for (s, a) in seen.iter().zip(&analytic) {
-        assert!((s - a).abs() < 1e-8, "bounce at {s}, analytic {a}");
-    }
+    let bounces = assert_analytic_bounces(&out);
     let (_, _, events) = statistics(&o.stderr);
-    assert_eq!(events, analytic.len(), "one event per bounce");
-    let bounces = column(&names, &rows, "bounces");
-    assert_eq!(*bounces.last().unwrap(), analytic.len() as f64);
+    assert_eq!(events, bounces, "one event per bounce");
+    let (names, rows) = read_cells(&out);
+    let counted = column(&names, &rows, "bounces");
+    assert_eq!(*counted.last().unwrap(), bounces as f64);
 
-    // FMPy (CVode at the same tolerance) on the same grid.
-    let theirs = dir.path().join("fmpy.csv");
-    fmpy_simulate(
-        &fmu,
-        3.0,
-        0.01,
-        &theirs,
-        &["--fmi-type", "ModelExchange", "--relative-tolerance", "1e-10"],
-    );
-    let grid: Vec<f64> = (0..=300).map(|k| k as f64 * 0.01).collect();
-    let ours = on_grid(&out, "h", &grid);
-    let fmpy = on_grid(&theirs, "h", &grid);
-    let worst = ours
-        .iter()
-        .zip(&fmpy)
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0, f64::max);
-    assert!(worst < 1e-7, "h differs from FMPy's by up to {worst:e} m");
+    assert_ball_height_as_fmpy(&fmu, &out);
 }
 
 #[test]

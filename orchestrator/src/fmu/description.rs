@@ -231,15 +231,7 @@ impl ModelDescription {
         saw_root: &mut bool,
     ) -> Result<(), String> {
         let get = |k: &str| a.get(k).cloned();
-        let real = |k: &str| -> Result<Option<f64>, String> {
-            a.get(k)
-                .map(|s| {
-                    s.trim()
-                        .parse::<f64>()
-                        .map_err(|_| format!("attribute {k}=\"{s}\" of <{name}> is not a number"))
-                })
-                .transpose()
-        };
+        let real = |k: &str| real_attribute(a, k, name);
         match (name, parent) {
             ("fmiModelDescription", None) => {
                 *saw_root = true;
@@ -370,6 +362,17 @@ impl ModelDescription {
         }
         Ok(())
     }
+}
+
+/// The number attribute `key` of element `element`, if it has one.
+fn real_attribute(a: &HashMap<String, String>, key: &str, element: &str) -> Result<Option<f64>, String> {
+    a.get(key)
+        .map(|s| {
+            s.trim()
+                .parse::<f64>()
+                .map_err(|_| format!("attribute {key}=\"{s}\" of <{element}> is not a number"))
+        })
+        .transpose()
 }
 
 /// Whether everything `input` yields is UTF-8 text, read in chunks (a sequence split

@@ -5,7 +5,7 @@
 //! dimensions, row-major as FMI 3.0 serializes them), each with a value reference of its
 //! own above the FMU's largest; [`Fmi3Value`] says where the FMU keeps the value.
 
-use super::{ModelDescription, ScalarVariable, VarType};
+use super::{ModelDescription, ScalarVariable, VarType, real_attribute};
 use std::collections::HashMap;
 
 /// The type element of an FMI 3.0 variable.
@@ -141,15 +141,7 @@ impl ModelDescription {
         stack: &[String],
     ) -> Result<(), String> {
         let get = |k: &str| a.get(k).cloned();
-        let real = |k: &str| -> Result<Option<f64>, String> {
-            a.get(k)
-                .map(|s| {
-                    s.trim()
-                        .parse::<f64>()
-                        .map_err(|_| format!("attribute {k}=\"{s}\" of <{name}> is not a number"))
-                })
-                .transpose()
-        };
+        let real = |k: &str| real_attribute(a, k, name);
         let in_variables = stack.iter().any(|s| s == "ModelVariables");
         match (name, parent) {
             ("CoSimulation" | "ModelExchange" | "DefaultExperiment", Some("fmiModelDescription")) => {

@@ -16,6 +16,9 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 /// Where each value reference's value is, and its variable's name for messages.
 pub type Slots = HashMap<u32, (Fmi3Value, Arc<str>)>;
 
+/// A whole float array (or scalar) as read: where it is, its variable's name, its elements.
+type FloatArray<'a> = (Fmi3Value, &'a str, Vec<f64>);
+
 /// `fmi3LogMessageCallback`: the message is plain text, handed to the instance's sink.
 unsafe extern "C" fn log_message(
     env: *mut c_void,
@@ -254,13 +257,38 @@ impl Instance {
         })
     }
 
-    pub(super) fn get_real3(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), FmuError> {
-        assert_eq!(vrs.len(), values.len());
-        let scalar64 = |vr: &u32| {
+    /// Whether every one of `vrs` is a Float64 scalar, which one call reads or writes.
+    fn all_scalar64(&self, vrs: &[u32]) -> bool {
+        vrs.iter().all(|vr| {
             self.slot(*vr)
                 .is_ok_and(|(v, _)| v.ty == Fmi3Type::Float64 && v.elements == 1 && v.value_reference == *vr)
-        };
-        if vrs.iter().all(scalar64) {
+        })
+    }
+
+    /// The whole arrays (or scalars) behind `vrs`, each read once: where the value is, its
+    /// variable's name, and its elements. Scalars are read only if `scalars` (a setter
+    /// overwrites them whole).
+    fn float_arrays(&self, vrs: &[u32], scalars: bool) -> Result<Vec<FloatArray<'_>>, FmuError> {
+        let mut arrays: Vec<FloatArray<'_>> = Vec::new();
+        for vr in vrs {
+            let (v, name) = self.slot(*vr)?;
+            if !arrays
+                .iter()
+                .any(|(a, _, _)| a.value_reference == v.value_reference)
+            {
+                let all = match scalars || v.elements > 1 {
+                    true => self.floats(v, name)?,
+                    false => vec![0.0],
+                };
+                arrays.push((v, name, all));
+            }
+        }
+        Ok(arrays)
+    }
+
+    pub(super) fn get_real3(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), FmuError> {
+        assert_eq!(vrs.len(), values.len());
+        if self.all_scalar64(vrs) {
             let b = self.b3();
             // SAFETY: both buffers have `vrs.len()` elements, one per scalar.
             return self
@@ -275,25 +303,47 @@ impl Instance {
                 })
                 .map(drop);
         }
+        let arrays = self.float_arrays(vrs, true)?;
         for (vr, out) in vrs.iter().zip(values.iter_mut()) {
-            let (v, name) = self.slot(*vr)?;
-            *out = self.floats(v, name)?[v.element];
+            let (v, _) = self.slot(*vr)?;
+            let (_, _, all) = (arrays.iter())
+                .find(|(a, _, _)| a.value_reference == v.value_reference)
+                .expect("every array was read");
+            *out = all[v.element];
         }
         Ok(())
     }
 
     pub(super) fn set_real3(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmuError> {
         assert_eq!(vrs.len(), values.len());
+        if self.all_scalar64(vrs) {
+            let b = self.b3();
+            // SAFETY: both buffers have `vrs.len()` elements, one per scalar.
+            return self
+                .invoke("fmi3SetFloat64", true, || unsafe {
+                    (b.common.set_float64)(
+                        self.component,
+                        vrs.as_ptr(),
+                        vrs.len(),
+                        values.as_ptr(),
+                        vrs.len(),
+                    )
+                })
+                .map(drop);
+        }
+        // Each array is read once, takes its new elements, and is written once.
+        let mut arrays = self.float_arrays(vrs, false)?;
         for (vr, &x) in vrs.iter().zip(values) {
-            let (v, name) = self.slot(*vr)?;
-            let mut all = if v.elements == 1 {
-                vec![x]
-            } else {
-                self.floats(v, name)?
-            };
+            let (v, _) = self.slot(*vr)?;
+            let (_, _, all) = (arrays.iter_mut())
+                .find(|(a, _, _)| a.value_reference == v.value_reference)
+                .expect("every array was read");
             all[v.element] = x;
+        }
+        for (v, name, all) in &arrays {
+            let (v, name) = (*v, *name);
             match v.ty {
-                Fmi3Type::Float64 => write!(self, set_float64, &all, v, "fmi3SetFloat64"),
+                Fmi3Type::Float64 => write!(self, set_float64, all, v, "fmi3SetFloat64"),
                 Fmi3Type::Float32 => {
                     let narrow: Vec<f32> = all.iter().map(|&x| x as f32).collect();
                     write!(self, set_float32, &narrow, v, "fmi3SetFloat32")
