@@ -85,8 +85,16 @@ pub fn create_parent(path: &Path) -> std::io::Result<()> {
 ///
 /// The temporary file has a name of its own (two writers never share it), and the folder
 /// is synced after the rename, so that a kill at any moment leaves the old file or the
-/// new one, whole.
+/// new one, whole, even across a power failure.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), String> {
+    replace(path, bytes, true)
+}
+
+/// [`write_atomic`], with the two fsyncs only if `durable`: without them a killed process
+/// still leaves the old file or the new one, whole (the rename is atomic), and only a
+/// crash of the whole machine may lose the latest writes. For files replaced many times
+/// a second, such as checkpoints, which are then synced now and then.
+pub fn replace(path: &Path, bytes: &[u8], durable: bool) -> Result<(), String> {
     use std::io::Write;
     let err = |e: std::io::Error| format!("{}: {e}", path.display());
     let dir = match path.parent() {
@@ -98,12 +106,48 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), String> {
         .tempfile_in(dir)
         .map_err(err)?;
     tmp.write_all(bytes).map_err(err)?;
-    tmp.as_file().sync_all().map_err(err)?;
+    if durable {
+        tmp.as_file().sync_all().map_err(err)?;
+    }
     tmp.persist(path).map_err(|e| err(e.error))?;
-    if let Ok(d) = std::fs::File::open(dir) {
+    if durable && let Ok(d) = std::fs::File::open(dir) {
         let _ = d.sync_all();
     }
     Ok(())
+}
+
+/// Replaces a file many times, syncing it to disk at most once per [`Self::INTERVAL`]
+/// (see [`replace`]); the write after the last one of a run should be [`write_atomic`].
+#[derive(Debug)]
+pub struct Replacer {
+    synced: Option<std::time::Instant>,
+}
+
+impl Replacer {
+    /// The longest time between two synced writes.
+    pub const INTERVAL: std::time::Duration = std::time::Duration::from_secs(1);
+
+    /// A replacer whose first write is synced.
+    pub fn new() -> Self {
+        Replacer { synced: None }
+    }
+
+    /// Replaces `path` with `bytes`, synced if the last synced write is older than
+    /// [`Self::INTERVAL`].
+    pub fn write(&mut self, path: &Path, bytes: &[u8]) -> Result<(), String> {
+        let durable = self.synced.is_none_or(|t| t.elapsed() >= Self::INTERVAL);
+        replace(path, bytes, durable)?;
+        if durable {
+            self.synced = Some(std::time::Instant::now());
+        }
+        Ok(())
+    }
+}
+
+impl Default for Replacer {
+    fn default() -> Self {
+        Self::new()
+    }
 }
 
 #[cfg(test)]

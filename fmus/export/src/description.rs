@@ -20,6 +20,10 @@ pub const LOG_CATEGORIES: [(&str, &str); 4] = [
 
 /// The GUID of a model: the first 128 bits of the SHA-256 of its description body.
 pub fn guid(table: &ModelTable) -> String {
+    table.guid.get_or_init(|| digest_guid(table)).clone()
+}
+
+fn digest_guid(table: &ModelTable) -> String {
     let digest = Sha256::digest(body(table).as_bytes());
     let h: String = digest[..16].iter().map(|b| format!("{b:02x}")).collect();
     format!(

@@ -6,7 +6,7 @@ use crate::integrator::{Rk4, substeps};
 use crate::logger::Logger;
 use crate::model::Model;
 use crate::phase::Phase;
-use crate::variables::{Causality, ModelTable, Variability};
+use crate::variables::{Causality, ModelTable, Role, Variability};
 
 /// A failed call: the message goes to the importer's logger.
 pub type CallResult<T = Status> = Result<T, String>;
@@ -31,6 +31,16 @@ pub struct Instance<M: Model> {
     u: Vec<f64>,
     dx: Vec<f64>,
     rk4: Rk4,
+    seed: Seed,
+}
+
+/// Scratch vectors of `fmi2GetDirectionalDerivative`, kept between calls: the seed
+/// directions of the states and inputs, and the model's answer along them.
+struct Seed {
+    dx: Vec<f64>,
+    du: Vec<f64>,
+    ddx: Vec<f64>,
+    values: Vec<f64>,
 }
 
 /// The most RK4 substeps one `fmi2DoStep` takes: a longer step is refused rather than
@@ -60,6 +70,12 @@ impl<M: Model> Instance<M> {
             u: vec![0.0; t.inputs.len()],
             dx: vec![0.0; n],
             rk4: Rk4::new(n),
+            seed: Seed {
+                dx: vec![0.0; n],
+                du: vec![0.0; t.inputs.len()],
+                ddx: vec![0.0; n],
+                values: vec![0.0; t.variables.len()],
+            },
         }
     }
 
@@ -358,35 +374,39 @@ impl<M: Model> Instance<M> {
         dv_unknown: &mut [f64],
     ) -> CallResult {
         let t = table::<M>();
-        let mut dx = vec![0.0; t.states.len()];
-        let mut du = vec![0.0; t.inputs.len()];
+        let d = &mut self.seed;
+        for v in [&mut d.dx, &mut d.du, &mut d.ddx, &mut d.values] {
+            v.fill(0.0);
+        }
         for (&vr, &v) in knowns.iter().zip(dv_known) {
-            let vr = vr as usize;
-            if let Some(i) = t.states.iter().position(|&s| s == vr) {
-                dx[i] += v;
-            } else if let Some(i) = t.inputs.iter().position(|&s| s == vr) {
-                du[i] += v;
-            } else {
-                return Err(format!("value reference {vr} is neither a state nor an input"));
+            match t.roles.get(vr as usize) {
+                Some(Role::State(i)) => d.dx[*i] += v,
+                Some(Role::Input(i)) => d.du[*i] += v,
+                _ => return Err(format!("value reference {vr} is neither a state nor an input")),
             }
         }
         self.refresh()?;
         let model = self.s.model.as_ref().expect("built by refresh");
-        let mut ddx = vec![0.0; t.states.len()];
-        let mut values = vec![0.0; self.s.values.len()];
-        model.directional(self.s.time, &self.s.x, &self.u, &dx, &du, &mut ddx, &mut values);
+        let d = &mut self.seed;
+        model.directional(
+            self.s.time,
+            &self.s.x,
+            &self.u,
+            &d.dx,
+            &d.du,
+            &mut d.ddx,
+            &mut d.values,
+        );
         for (out, &vr) in dv_unknown.iter_mut().zip(unknowns) {
-            let vr = vr as usize;
-            *out = if let Some(i) = t.derivatives.iter().position(|&d| d == vr) {
-                ddx[i]
-            } else if let Some(i) = t.states.iter().position(|&s| s == vr) {
-                dx[i]
-            } else if t.outputs().any(|o| o == vr) {
-                values[vr]
-            } else {
-                return Err(format!(
-                    "value reference {vr} is neither a state derivative nor an output"
-                ));
+            *out = match t.roles.get(vr as usize) {
+                Some(Role::Derivative(i)) => d.ddx[*i],
+                Some(Role::State(i)) => d.dx[*i],
+                Some(Role::Output) => d.values[vr as usize],
+                _ => {
+                    return Err(format!(
+                        "value reference {vr} is neither a state derivative nor an output"
+                    ));
+                }
             };
         }
         Ok(Status::Ok)

@@ -25,5 +25,5 @@ mod variables;
 pub use description::{LOG_CATEGORIES, guid, model_description, model_description3, time_value_reference};
 pub use model::Model;
 pub use variables::{
-    Causality, INTERNAL_STEP, Initial, ModelInfo, ModelTable, TableBuilder, Variability, Variable,
+    Causality, INTERNAL_STEP, Initial, ModelInfo, ModelTable, Role, TableBuilder, Variability, Variable,
 };

@@ -183,6 +183,25 @@ pub struct ModelTable {
     /// Whether the model gives exact directional derivatives
     /// ([`Model::directional`](crate::Model::directional)).
     pub directional: bool,
+    /// What each value reference is, indexed by value reference.
+    pub roles: Vec<Role>,
+    /// The GUID ([`crate::guid`]), computed on first use: every instantiation checks it.
+    pub(crate) guid: std::sync::OnceLock<String>,
+}
+
+/// What a value reference is to the model's vectors.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Role {
+    /// Element `i` of the state vector (also an output).
+    State(usize),
+    /// The derivative of state `i`.
+    Derivative(usize),
+    /// Element `i` of the input vector.
+    Input(usize),
+    /// An output that is not a state, computed by [`Model::outputs`](crate::Model::outputs).
+    Output,
+    /// A parameter or other variable the model only reads.
+    Other,
 }
 
 impl ModelTable {
@@ -199,8 +218,7 @@ impl ModelTable {
     /// Whether the value of `vr` is computed from the state (a derivative, or an output that
     /// is not a state), as opposed to being set or being a state.
     pub fn is_derived(&self, vr: usize) -> bool {
-        let v = &self.variables[vr];
-        v.derivative_of.is_some() || (v.causality == Causality::Output && !self.states.contains(&vr))
+        matches!(self.roles[vr], Role::Derivative(_) | Role::Output)
     }
 
     /// Value references of the outputs, in table order.
@@ -298,7 +316,24 @@ impl TableBuilder {
                 der.derivative_of = Some(s);
                 self.add(der)
             })
+            .collect::<Vec<_>>();
+        let mut roles: Vec<Role> = self
+            .variables
+            .iter()
+            .map(|v| match v.causality {
+                Causality::Output => Role::Output,
+                _ => Role::Other,
+            })
             .collect();
+        for (i, &vr) in self.states.iter().enumerate() {
+            roles[vr] = Role::State(i);
+        }
+        for (i, &vr) in derivatives.iter().enumerate() {
+            roles[vr] = Role::Derivative(i);
+        }
+        for (i, &vr) in self.inputs.iter().enumerate() {
+            roles[vr] = Role::Input(i);
+        }
         ModelTable {
             info: self.info,
             variables: self.variables,
@@ -307,6 +342,8 @@ impl TableBuilder {
             inputs: self.inputs,
             internal_step,
             directional: self.directional,
+            roles,
+            guid: std::sync::OnceLock::new(),
         }
     }
 }

@@ -43,6 +43,8 @@ pub struct ModelDescription {
     structure3: fmi3::Structure,
     /// FMI 3.0: the unit of each float type of `TypeDefinitions`, by type name.
     type_units3: HashMap<String, String>,
+    /// Index into `variables` of each name.
+    by_name: HashMap<String, usize>,
 }
 
 /// A Co-Simulation or Model Exchange element: the library name and its flags.
@@ -124,7 +126,7 @@ impl ScalarVariable {
 impl ModelDescription {
     /// Looks a variable up by name.
     pub fn variable(&self, name: &str) -> Option<&ScalarVariable> {
-        self.variables.iter().find(|v| v.name == name)
+        self.by_name.get(name).map(|&i| &self.variables[i])
     }
 
     /// The items (name, value) of an Enumeration variable's type; empty if the type is
@@ -194,13 +196,16 @@ impl ModelDescription {
         if md.fmi_version.trim().starts_with("3.") {
             md.finish3()?;
         }
-        let mut names = std::collections::HashSet::with_capacity(md.variables.len());
-        if let Some(v) = md.variables.iter().find(|v| !names.insert(v.name.as_str())) {
-            return Err(format!(
-                "two ScalarVariables are named '{}' (names must be unique)",
-                v.name
-            ));
+        let mut by_name = HashMap::with_capacity(md.variables.len());
+        for (i, v) in md.variables.iter().enumerate() {
+            if by_name.insert(v.name.clone(), i).is_some() {
+                return Err(format!(
+                    "two ScalarVariables are named '{}' (names must be unique)",
+                    v.name
+                ));
+            }
         }
+        md.by_name = by_name;
         Ok(md)
     }
 

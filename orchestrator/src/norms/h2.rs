@@ -9,17 +9,24 @@
 use super::error::NormError;
 use super::{MatrixGradient, abscissa, lyapunov};
 use crate::statespace::StateSpace;
+use nalgebra::DMatrix;
 
-/// `J = ||G||_2^2` with its gradient; infinite (with a zero gradient) for an unstable
+/// `J = ||G||_2^2 = tr(C P C^T)` alone (one Lyapunov equation); infinite for an unstable
 /// system, which the Lyapunov solver detects, so stable systems need no eigenvalue solve.
+pub fn squared_value(sys: &StateSpace) -> Result<f64, NormError> {
+    Ok(controllability(sys)?.map_or(f64::INFINITY, |p| trace_cpc(sys, &p)))
+}
+
+/// `J = ||G||_2^2` with its gradient (both Gramians, in one sign iteration); infinite
+/// (with a zero gradient) for an unstable system.
 pub fn squared_norm(sys: &StateSpace) -> Result<(f64, MatrixGradient), NormError> {
-    if sys.d.iter().any(|&v| v != 0.0) {
-        return Err(NormError::Undefined(
-            "the H2 norm of a transfer with direct feedthrough (D != 0) is infinite".into(),
-        ));
-    }
-    let p = match lyapunov::solve(&sys.a, &(&sys.b * sys.b.transpose())) {
-        Ok(p) => p,
+    no_feedthrough(sys)?;
+    let (p, q) = match lyapunov::solve_both(
+        &sys.a,
+        &(&sys.b * sys.b.transpose()),
+        &(sys.c.transpose() * &sys.c),
+    ) {
+        Ok(gramians) => gramians,
         Err(_) if abscissa::spectral_abscissa(&sys.a)? >= 0.0 => {
             return Ok((
                 f64::INFINITY,
@@ -28,16 +35,38 @@ pub fn squared_norm(sys: &StateSpace) -> Result<(f64, MatrixGradient), NormError
         }
         Err(e) => return Err(e),
     };
-    let at = sys.a.transpose();
-    let q = lyapunov::solve(&at, &(sys.c.transpose() * &sys.c))?;
-    let j = (&sys.c * &p * sys.c.transpose()).trace().max(0.0);
+    let j = trace_cpc(sys, &p);
     let grad = MatrixGradient {
         a: &q * &p * 2.0,
         b: &q * &sys.b * 2.0,
         c: &sys.c * &p * 2.0,
-        d: nalgebra::DMatrix::zeros(sys.outputs(), sys.inputs()),
+        d: DMatrix::zeros(sys.outputs(), sys.inputs()),
     };
     Ok((j, grad))
+}
+
+/// A transfer with direct feedthrough has an infinite H2 norm: an error.
+fn no_feedthrough(sys: &StateSpace) -> Result<(), NormError> {
+    match sys.d.iter().all(|&v| v == 0.0) {
+        true => Ok(()),
+        false => Err(NormError::Undefined(
+            "the H2 norm of a transfer with direct feedthrough (D != 0) is infinite".into(),
+        )),
+    }
+}
+
+/// The controllability Gramian `P`, or `None` for an unstable `A`.
+fn controllability(sys: &StateSpace) -> Result<Option<DMatrix<f64>>, NormError> {
+    no_feedthrough(sys)?;
+    match lyapunov::solve(&sys.a, &(&sys.b * sys.b.transpose())) {
+        Ok(p) => Ok(Some(p)),
+        Err(_) if abscissa::spectral_abscissa(&sys.a)? >= 0.0 => Ok(None),
+        Err(e) => Err(e),
+    }
+}
+
+fn trace_cpc(sys: &StateSpace, p: &DMatrix<f64>) -> f64 {
+    (&sys.c * p * sys.c.transpose()).trace().max(0.0)
 }
 
 /// `||G||_2` with its gradient.
@@ -84,6 +113,7 @@ mod tests {
         for n in [2, 3, 5, 8, 12, 17, 24, 30] {
             let sys = stable(&mut rng, n, 2, 2, false);
             let (j, _) = squared_norm(&sys).unwrap();
+            assert_eq!(j, squared_value(&sys).unwrap(), "n = {n}: the value alone");
             let e = impulse_energy(&sys);
             assert!((j - e).abs() < 1e-6 * e, "n = {n}: Lyapunov {j} vs impulse {e}");
         }
@@ -120,9 +150,11 @@ mod tests {
     fn feedthrough_is_an_error_and_instability_infinite() {
         let g = StateSpace::from_tf(&[1.0, 0.0], &[1.0, 1.0]).unwrap();
         assert!(squared_norm(&g).unwrap_err().to_string().contains("feedthrough"));
+        assert!(squared_value(&g).unwrap_err().to_string().contains("feedthrough"));
         for den in [[1.0, -1.0], [1.0, 0.0]] {
             let u = StateSpace::from_tf(&[1.0], &den).unwrap();
             assert_eq!(squared_norm(&u).unwrap().0, f64::INFINITY, "{den:?}");
+            assert_eq!(squared_value(&u).unwrap(), f64::INFINITY, "{den:?}");
             assert_eq!(norm(&u).unwrap().0, f64::INFINITY);
         }
         // 1 / (s + a): ||G||_2^2 = 1 / (2 a).

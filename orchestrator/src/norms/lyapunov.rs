@@ -16,11 +16,40 @@ use nalgebra::DMatrix;
 
 /// Solves `A X + X A^T + Q = 0` for a stable `A` and symmetric `Q`; `X` is symmetric.
 pub fn solve(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, NormError> {
+    let [x] = sign_iteration(a, [(q, Side::Left)])?;
+    Ok(x)
+}
+
+/// Solves `A X + X A^T + P = 0` and `A^T Y + Y A + Q = 0` (the two Gramians of one
+/// system) in one sign iteration of `A`, for a stable `A` and symmetric `P`, `Q`.
+pub fn solve_both(
+    a: &DMatrix<f64>,
+    p: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+) -> Result<(DMatrix<f64>, DMatrix<f64>), NormError> {
+    let [x, y] = sign_iteration(a, [(p, Side::Left), (q, Side::Right)])?;
+    Ok((x, y))
+}
+
+/// Which equation a right-hand side belongs to: `A X + X A^T` (left) or `A^T Y + Y A` (right).
+#[derive(Clone, Copy)]
+enum Side {
+    Left,
+    Right,
+}
+
+/// The sign iteration of `A`, carrying each right-hand side's `G` along with it (the
+/// equation of `A^T` has the iterates `E^T`, so it shares their inverses).
+fn sign_iteration<const K: usize>(
+    a: &DMatrix<f64>,
+    rhs: [(&DMatrix<f64>, Side); K],
+) -> Result<[DMatrix<f64>; K], NormError> {
     let n = a.nrows();
     if n == 0 {
-        return Ok(DMatrix::zeros(0, 0));
+        return Ok(std::array::from_fn(|_| DMatrix::zeros(0, 0)));
     }
-    let (mut e, mut g) = (a.clone(), q.clone());
+    let mut e = a.clone();
+    let mut g: [DMatrix<f64>; K] = std::array::from_fn(|k| rhs[k].0.clone());
     let identity = DMatrix::<f64>::identity(n, n);
     for _ in 0..100 {
         let lu = e.clone().lu();
@@ -30,10 +59,17 @@ pub fn solve(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, NormErr
         })?;
         let c = (-log_det / n as f64).exp();
         let c = if c.is_finite() && c > 0.0 { c } else { 1.0 };
+        let inv_t = inv.transpose();
+        for (g, (_, side)) in g.iter_mut().zip(&rhs) {
+            let moved = match side {
+                Side::Left => &inv * &*g * &inv_t,
+                Side::Right => &inv_t * &*g * &inv,
+            };
+            *g = (&*g * c + moved / c) * 0.5;
+        }
         let next_e = (&e * c + &inv / c) * 0.5;
-        let next_g = (&g * c + &inv * &g * inv.transpose() / c) * 0.5;
         let change = (&next_e - &e).norm();
-        (e, g) = (next_e, next_g);
+        e = next_e;
         if !e.iter().all(|v| v.is_finite()) {
             break;
         }
@@ -43,8 +79,10 @@ pub fn solve(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, NormErr
                     "the Lyapunov equation needs a stable A (the sign iteration did not reach -I)".into(),
                 ));
             }
-            let x = g * 0.5;
-            return Ok((&x + x.transpose()) * 0.5);
+            return Ok(g.map(|g| {
+                let x = g * 0.5;
+                (&x + x.transpose()) * 0.5
+            }));
         }
     }
     Err(NormError::NoConvergence(
@@ -75,6 +113,36 @@ mod tests {
             let min = x.symmetric_eigenvalues().min();
             assert!(min > -1e-10 * x.norm(), "n = {n}: eigenvalue {min}");
         }
+    }
+
+    #[test]
+    fn both_gramians_in_one_iteration_solve_their_equations() {
+        let mut rng = Rng(11);
+        for n in [1, 4, 9, 24] {
+            let g = stable(&mut rng, n, 2, 3, false);
+            let (p, q) = (&g.b * g.b.transpose(), g.c.transpose() * &g.c);
+            let (x, y) = solve_both(&g.a, &p, &q).unwrap();
+            let at = g.a.transpose();
+            for (r, scale) in [
+                (&g.a * &x + &x * &at + &p, g.a.norm() * x.norm() + p.norm()),
+                (&at * &y + &y * &g.a + &q, g.a.norm() * y.norm() + q.norm()),
+            ] {
+                assert!(
+                    r.norm() < 1e-12 * scale,
+                    "n = {n}: residual {:e}",
+                    r.norm() / scale
+                );
+            }
+            assert_eq!(x, solve(&g.a, &p).unwrap(), "n = {n}: the same iterates as alone");
+        }
+        assert!(
+            solve_both(
+                &DMatrix::identity(2, 2),
+                &DMatrix::identity(2, 2),
+                &DMatrix::identity(2, 2)
+            )
+            .is_err()
+        );
     }
 
     #[test]

@@ -14,7 +14,6 @@ pub mod lyapunov;
 
 pub use error::NormError;
 
-use crate::statespace::StateSpace;
 use nalgebra::DMatrix;
 
 /// The gradient of a scalar function of `(A, B, C, D)`.
@@ -35,12 +34,6 @@ impl MatrixGradient {
             c: DMatrix::zeros(p, n),
             d: DMatrix::zeros(p, m),
         }
-    }
-
-    /// The directional derivative `<G_A, dA> + <G_B, dB> + <G_C, dC> + <G_D, dD>` along the
-    /// change `d` of the system's matrices.
-    pub fn along(&self, d: &StateSpace) -> f64 {
-        self.a.dot(&d.a) + self.b.dot(&d.b) + self.c.dot(&d.c) + self.d.dot(&d.d)
     }
 
     /// Scales every block.

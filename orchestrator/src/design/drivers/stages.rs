@@ -15,7 +15,7 @@ use crate::design::solver::error::InvalidCheckpoint;
 use crate::design::solver::function::Evaluated;
 use crate::design::solver::optimizer::Optimizer;
 use crate::design::solver::solution::{Checkpoint, Outcome, Record, Status, Timing, TrialFailure};
-use crate::files::write_atomic;
+use crate::files::{Replacer, write_atomic};
 use crate::fmu::Fmu;
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
@@ -137,7 +137,8 @@ pub fn curve_pairs(ev: &Evaluator, initial: &[f64], best: &[f64]) -> Result<Vec<
 }
 
 /// Runs the stages of `problem` from `saved` (a new run's or a checkpoint's), writing
-/// `checkpoint` after every accepted iterate; a stop ends the run after the current
+/// `checkpoint` after every accepted iterate (synced to disk at least once a second and
+/// when a stage's run ends); a stop ends the run after the current
 /// iteration. `None` if every stage was finished already.
 pub fn run_stages<'a>(
     problem: &'a Problem,
@@ -161,18 +162,30 @@ pub fn run_stages<'a>(
         progress.stage_started(stage);
         let from = saved.state.clone();
         let mut reported = from.failures.len();
+        // Replaced after every iterate, synced to disk now and then and at the end.
+        let mut replacer = Replacer::new();
+        let mut write = |saved: &StagedCheckpoint, durable: bool| {
+            let written = serde_json::to_vec(saved)
+                .map_err(|e| e.to_string())
+                .and_then(|b| match durable {
+                    true => write_atomic(checkpoint, &b),
+                    false => replacer.write(checkpoint, &b),
+                });
+            written.err()
+        };
         let outcome = optimizer.run(&ev, &kappa0, from, stop, |r, point, state| {
             progress.iterate(r, point, &state.failures[reported..]);
             reported = state.failures.len();
             saved.stage = k;
             saved.state = state.clone();
-            if let Err(e) = serde_json::to_vec(&saved)
-                .map_err(|e| e.to_string())
-                .and_then(|b| write_atomic(checkpoint, &b))
-            {
+            if let Some(e) = write(&saved, false) {
                 progress.warn(&e);
             }
-        })?;
+        });
+        if let Some(e) = write(&saved, true) {
+            progress.warn(&e);
+        }
+        let outcome = outcome?;
         let summary = StageSummary {
             stage,
             status: outcome.status,

@@ -300,10 +300,16 @@ impl<'a> Evaluator<'a> {
         let mut variants: Vec<&str> = self.lti.iter().map(|chk| chk.variant.as_str()).collect();
         variants.sort_unstable();
         variants.dedup();
-        let perturbed = variants
+        let pairs: Vec<_> = variants
+            .iter()
+            .flat_map(|&v| steps.iter().map(move |s| (v, s)))
+            .collect();
+        let perturbed = pairs
             .par_iter()
-            .flat_map_iter(|&v| steps.iter().map(move |s| (v, s)))
-            .map(|(v, (_, plus, minus, _))| Ok((v, self.model(v, plus)?, self.model(v, minus)?)))
+            .map(|&(v, (_, plus, minus, _))| {
+                let (plus, minus) = rayon::join(|| self.model(v, plus), || self.model(v, minus));
+                Ok((v, plus?, minus?))
+            })
             .collect::<Result<Vec<_>, EvalError>>()?;
         self.lti
             .par_iter()

@@ -139,6 +139,36 @@ impl Generalized {
         })
     }
 
+    /// `(self - other) / width`, matrix by matrix: with `self` and `other` the plants of
+    /// two linearizations, the central difference of the plant along the change.
+    pub(super) fn difference(&self, other: &Generalized, width: f64) -> Generalized {
+        let d = |x: &DMatrix<f64>, y: &DMatrix<f64>| (x - y) / width;
+        Generalized {
+            a: d(&self.a, &other.a),
+            b1: d(&self.b1, &other.b1),
+            b2: d(&self.b2, &other.b2),
+            c1: d(&self.c1, &other.c1),
+            c2: d(&self.c2, &other.c2),
+            d11: d(&self.d11, &other.d11),
+            d12: d(&self.d12, &other.d12),
+            d21: d(&self.d21, &other.d21),
+            d22: d(&self.d22, &other.d22),
+        }
+    }
+
+    /// The inner product `sum <X, Y>` over the nine matrices.
+    pub(super) fn dot(&self, other: &Generalized) -> f64 {
+        self.a.dot(&other.a)
+            + self.b1.dot(&other.b1)
+            + self.b2.dot(&other.b2)
+            + self.c1.dot(&other.c1)
+            + self.c2.dot(&other.c2)
+            + self.d11.dot(&other.d11)
+            + self.d12.dot(&other.d12)
+            + self.d21.dot(&other.d21)
+            + self.d22.dot(&other.d22)
+    }
+
     /// `W z` with `w = F w_ext`: a shaping filter `F` before the exogenous inputs and a
     /// weight `W` after the performance outputs.
     pub(super) fn weighted(&self, f: &StateSpace, w: &StateSpace) -> Result<Self, String> {
@@ -236,7 +266,9 @@ impl Generalized {
             d12,
             d21,
             l,
+            m,
             r,
+            order: k,
         })
     }
 }
@@ -261,15 +293,53 @@ pub struct ClosedLoop {
     d12: DMatrix<f64>,
     d21: DMatrix<f64>,
     l: DMatrix<f64>,
+    /// `(I - K D22~)^-1 K`.
+    m: DMatrix<f64>,
     r: DMatrix<f64>,
+    /// The controller's order, the states absorbed after the plant's.
+    order: usize,
 }
 
 impl ClosedLoop {
+    /// `B2~^T G_A C2~^T + B2~^T G_B D21~^T + D12~^T G_C C2~^T + D12~^T G_D D21~^T`, the
+    /// gradient with respect to `M`.
+    fn inner(&self, g: &MatrixGradient) -> DMatrix<f64> {
+        self.b2.transpose() * (&g.a * self.c2.transpose() + &g.b * self.d21.transpose())
+            + self.d12.transpose() * (&g.c * self.c2.transpose() + &g.d * self.d21.transpose())
+    }
+
     /// The gradient with respect to the stacked controller gain `K`.
     pub fn gain_gradient(&self, g: &MatrixGradient) -> DMatrix<f64> {
-        let inner = self.b2.transpose() * (&g.a * self.c2.transpose() + &g.b * self.d21.transpose())
-            + self.d12.transpose() * (&g.c * self.c2.transpose() + &g.d * self.d21.transpose());
-        self.l.transpose() * inner * self.r.transpose()
+        self.l.transpose() * self.inner(g) * self.r.transpose()
+    }
+
+    /// The gradient with respect to the matrices of the generalized plant the loop was
+    /// closed on (in its shapes), from `A_cl = A~ + B2~ M C2~` and its siblings, with
+    /// `dM = M dD22~ M`: the derivative along a change `dP` of the plant is then
+    /// `gradient.dot(dP)` ([`Generalized::dot`]), with no loop closed again.
+    pub fn plant_gradient(&self, g: &MatrixGradient) -> Generalized {
+        let k = self.order;
+        let n = self.b2.nrows() - k;
+        let (mc, md) = (&self.m * &self.c2, &self.m * &self.d21);
+        let (bm, dm) = (&self.b2 * &self.m, &self.d12 * &self.m);
+        let (mct, mdt, bmt, dmt) = (mc.transpose(), md.transpose(), bm.transpose(), dm.transpose());
+        let b2 = &g.a * &mct + &g.b * &mdt;
+        let c2 = &bmt * &g.a + &dmt * &g.c;
+        let d12 = &g.c * &mct + &g.d * &mdt;
+        let d21 = &bmt * &g.b + &dmt * &g.d;
+        let d22 = self.m.transpose() * self.inner(g) * self.m.transpose();
+        let (nu, nv) = (b2.ncols() - k, c2.nrows() - k);
+        Generalized {
+            a: g.a.view((0, 0), (n, n)).into_owned(),
+            b1: g.b.rows(0, n).into_owned(),
+            b2: b2.view((0, k), (n, nu)).into_owned(),
+            c1: g.c.columns(0, n).into_owned(),
+            c2: c2.view((k, 0), (nv, n)).into_owned(),
+            d11: g.d.clone(),
+            d12: d12.columns(k, nu).into_owned(),
+            d21: d21.rows(k, nv).into_owned(),
+            d22: d22.view((k, k), (nv, nu)).into_owned(),
+        }
     }
 
     /// The gradient with respect to the design variables (zero for FMU parameters, which
@@ -375,11 +445,8 @@ mod tests {
     }
 
     /// A random plant with feedthrough everywhere (including from the controls to the
-    /// measurements) and a second-order state-space controller: the chain rule against
-    /// finite differences of the stacked gain.
-    #[test]
-    fn the_chain_rule_matches_finite_differences_with_feedthrough() {
-        let mut rng = Rng(1);
+    /// measurements) and a second-order state-space controller.
+    fn with_feedthrough(rng: &mut Rng) -> (Linearization, Controller) {
         let (n, k) = (5, 2);
         let lin = Linearization {
             states: names("x", n),
@@ -402,20 +469,25 @@ mod tests {
             controls: vec!["u0".into(), "u1".into()],
             regulated: vec!["y0".into()],
             measured: vec!["y1".into(), "y2".into()],
-            ak: Some(rows(k, k, &mut rng)),
-            bk: Some(rows(k, 3, &mut rng)),
-            ck: Some(rows(2, k, &mut rng)),
-            dk: Some(rows(2, 3, &mut rng)),
+            ak: Some(rows(k, k, rng)),
+            bk: Some(rows(k, 3, rng)),
+            ck: Some(rows(2, k, rng)),
+            dk: Some(rows(2, 3, rng)),
             ..ControllerFile::default()
         };
-        let c = Controller::new(&file).unwrap();
-        let g = Generalized::new(
-            &lin,
-            &c,
-            &[Input::Disturbance(2), Input::Reference(0), Input::PlantInput(1)],
-            &[Output::Plant(0), Output::Error(0), Output::Control(1)],
-        )
-        .unwrap();
+        (lin, Controller::new(&file).unwrap())
+    }
+
+    const INPUTS: [Input; 3] = [Input::Disturbance(2), Input::Reference(0), Input::PlantInput(1)];
+    const OUTPUTS: [Output; 3] = [Output::Plant(0), Output::Error(0), Output::Control(1)];
+
+    /// The chain rule against finite differences of the stacked gain.
+    #[test]
+    fn the_chain_rule_matches_finite_differences_with_feedthrough() {
+        let mut rng = Rng(1);
+        let (lin, c) = with_feedthrough(&mut rng);
+        let (n, k) = (lin.states.len(), c.order());
+        let g = Generalized::new(&lin, &c, &INPUTS, &OUTPUTS).unwrap();
         let space = DesignSpace::all_gains(&c);
         let kappa = space.get(&c);
         let at = |kap: &[f64]| {
@@ -454,6 +526,81 @@ mod tests {
                 space.vars[j].name,
                 alpha_an[j]
             );
+        }
+    }
+
+    /// The gradient through the generalized plant, weighted, with feedthrough from the
+    /// controls to the measurements, against finite differences of the closed loop along
+    /// random changes of every matrix of the linearization.
+    #[test]
+    fn the_plant_gradient_matches_finite_differences_of_the_closed_loop() {
+        let mut rng = Rng(4);
+        let (lin, c) = with_feedthrough(&mut rng);
+        let f = StateSpace::from_tf(&[3.0], &[1.0, 2.0]).unwrap();
+        let f = StateSpace::new(
+            DMatrix::identity(3, 3) * f.a[(0, 0)],
+            DMatrix::identity(3, 3) * f.b[(0, 0)],
+            DMatrix::identity(3, 3) * f.c[(0, 0)],
+            DMatrix::zeros(3, 3),
+        )
+        .unwrap();
+        let weight = StateSpace::new(
+            DMatrix::identity(3, 3) * -10.0,
+            DMatrix::identity(3, 3),
+            DMatrix::identity(3, 3) * -9.0,
+            DMatrix::identity(3, 3),
+        )
+        .unwrap();
+        let plant = |l: &Linearization| {
+            Generalized::new(l, &c, &INPUTS, &OUTPUTS)
+                .unwrap()
+                .weighted(&f, &weight)
+                .unwrap()
+        };
+        let cl = plant(&lin).close(&c).unwrap();
+        let w = 1.3;
+        let (_, grad) = hinf::top_singular_gradients(&cl.sys, w).unwrap().remove(0);
+        let mode = abscissa::leading_modes(&cl.sys.a, 1).unwrap().remove(0);
+        let mode_grad = MatrixGradient {
+            a: mode.grad.clone(),
+            ..MatrixGradient::zeros(cl.sys.states(), 3, 3)
+        };
+        for trial in 0..3 {
+            let (a, b, cc, d) = (
+                rng.matrix(5, 5),
+                rng.matrix(5, 3),
+                rng.matrix(3, 5),
+                rng.matrix(3, 3) * 0.2,
+            );
+            let moved = |h: f64| Linearization {
+                a: &lin.a + &a * h,
+                b: &lin.b + &b * h,
+                c: &lin.c + &cc * h,
+                d: &lin.d + &d * h,
+                ..lin.clone()
+            };
+            let h = 1e-6;
+            let dp = plant(&moved(h)).difference(&plant(&moved(-h)), 2.0 * h);
+            let sigma = |h: f64| hinf::sigma_max(&plant(&moved(h)).close(&c).unwrap().sys, w);
+            let alpha =
+                |h: f64| abscissa::spectral_abscissa(&plant(&moved(h)).close(&c).unwrap().sys.a).unwrap();
+            for (what, an, fd) in [
+                (
+                    "sigma",
+                    cl.plant_gradient(&grad).dot(&dp),
+                    (sigma(h) - sigma(-h)) / (2.0 * h),
+                ),
+                (
+                    "alpha",
+                    cl.plant_gradient(&mode_grad).dot(&dp),
+                    (alpha(h) - alpha(-h)) / (2.0 * h),
+                ),
+            ] {
+                assert!(
+                    (fd - an).abs() < 1e-6 * (1.0 + fd.abs()),
+                    "trial {trial}, {what}: {an} vs {fd}"
+                );
+            }
         }
     }
 }

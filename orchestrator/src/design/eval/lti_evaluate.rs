@@ -15,9 +15,7 @@ use crate::design::solver::function::Piece;
 use crate::linearize::Linearization;
 use crate::norms::hinf::{self, Band};
 use crate::norms::{MatrixGradient, abscissa, h2};
-use crate::statespace::StateSpace;
 use faer::c64;
-use nalgebra::DMatrix;
 
 /// The value of one constraint on one variant.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -177,8 +175,8 @@ impl LtiCheck {
                 frequency = Some(p.frequency);
                 p.value
             }
-            LtiKind::H2 => h2::norm(&cl.sys).map_err(|e| e.to_string())?.0,
-            LtiKind::Variance => h2::squared_norm(&cl.sys).map_err(|e| e.to_string())?.0,
+            LtiKind::H2 => h2::squared_value(&cl.sys).map_err(|e| e.to_string())?.sqrt(),
+            LtiKind::Variance => h2::squared_value(&cl.sys).map_err(|e| e.to_string())?,
         };
         Ok(LtiValue {
             name: k.name.clone(),
@@ -196,9 +194,9 @@ impl LtiCheck {
     /// value with its gradient (H2, variance).
     ///
     /// Gains get their gradients through the interconnection; each designed FMU parameter
-    /// gets the same matrix gradient applied to the central difference of the closed-loop
-    /// matrices over its `steps` (a re-linearization, but no further norm or eigenvalue
-    /// computation).
+    /// gets the gradient through the generalized plant ([`ClosedLoop::plant_gradient`])
+    /// applied to the plant's central difference over its `steps` (a re-linearization, but
+    /// no loop closed again and no further norm or eigenvalue computation).
     #[allow(clippy::too_many_arguments)]
     pub(super) fn pieces(
         &self,
@@ -215,21 +213,17 @@ impl LtiCheck {
         let moves = steps
             .iter()
             .map(|s| {
-                let (p, m) = (self.close(k, c, s.plus)?.sys, self.close(k, c, s.minus)?.sys);
-                let per = |x: &DMatrix<f64>, y: &DMatrix<f64>| (x - y) / s.width;
-                let d = StateSpace {
-                    a: per(&p.a, &m.a),
-                    b: per(&p.b, &m.b),
-                    c: per(&p.c, &m.c),
-                    d: per(&p.d, &m.d),
-                };
-                Ok((s.index, d))
+                let (p, m) = (self.plant(k, s.plus, c)?, self.plant(k, s.minus, c)?);
+                Ok((s.index, p.difference(&m, s.width)))
             })
             .collect::<Result<Vec<_>, String>>()?;
         let piece = |value: f64, g: &MatrixGradient| {
             let mut grad = cl.design_gradient(space, order, g);
-            for (j, d) in &moves {
-                grad[*j] = g.along(d);
+            if !moves.is_empty() {
+                let through = cl.plant_gradient(g);
+                for (j, d) in &moves {
+                    grad[*j] = through.dot(d);
+                }
             }
             Piece { value, grad, hard }
         };
