@@ -52,9 +52,47 @@ fn index(names: &[String], name: &str, what: &str) -> Result<usize, String> {
         .ok_or_else(|| format!("'{name}' is not {what} of the linearization"))
 }
 
-impl Generalized {
-    /// Connects `lin` and the controller's signal structure with exogenous `inputs` and
-    /// performance `outputs`.
+/// The constant matrices that connect a linearization into a generalized plant: the
+/// map is affine in the linearization's `B`, `C`, `D` (see [`Selection::apply`]).
+#[derive(Clone, Debug)]
+pub struct Selection {
+    /// Plant inputs from the controls and from the exogenous inputs.
+    su: DMatrix<f64>,
+    sw: DMatrix<f64>,
+    /// Performance outputs from the plant outputs, the controls and the exogenous inputs.
+    pz_y: DMatrix<f64>,
+    pz_u: DMatrix<f64>,
+    pz_w: DMatrix<f64>,
+    /// The controller's reads from the plant outputs and the exogenous inputs.
+    pv_y: DMatrix<f64>,
+    pv_w: DMatrix<f64>,
+}
+
+/// The gradient of a function of a linearization with respect to its `A`, `B`, `C`, `D`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinearizationGradient {
+    pub a: DMatrix<f64>,
+    pub b: DMatrix<f64>,
+    pub c: DMatrix<f64>,
+    pub d: DMatrix<f64>,
+}
+
+impl LinearizationGradient {
+    /// The derivative along the central difference of two linearizations `width` apart.
+    pub fn along(&self, plus: &Linearization, minus: &Linearization, width: f64) -> f64 {
+        let dot = |g: &DMatrix<f64>, p: &DMatrix<f64>, m: &DMatrix<f64>| g.dot(&(p - m));
+        (dot(&self.a, &plus.a, &minus.a)
+            + dot(&self.b, &plus.b, &minus.b)
+            + dot(&self.c, &plus.c, &minus.c)
+            + dot(&self.d, &plus.d, &minus.d))
+            / width
+    }
+}
+
+impl Selection {
+    /// The connection of a linearization with the input and output names of `lin` and
+    /// the controller's signal structure, with exogenous `inputs` and performance
+    /// `outputs`.
     pub(super) fn new(
         lin: &Linearization,
         controller: &Controller,
@@ -125,48 +163,60 @@ impl Generalized {
                 }
             }
         }
-        let (b, c, d) = (&lin.b, &lin.c, &lin.d);
-        Ok(Generalized {
-            a: lin.a.clone(),
-            b1: b * &sw,
-            b2: b * &su,
-            c1: &pz_y * c,
-            c2: &pv_y * c,
-            d11: &pz_y * d * &sw + pz_w,
-            d12: &pz_y * d * &su + pz_u,
-            d21: &pv_y * d * &sw + pv_w,
-            d22: &pv_y * d * &su,
+        Ok(Selection {
+            su,
+            sw,
+            pz_y,
+            pz_u,
+            pz_w,
+            pv_y,
+            pv_w,
         })
     }
 
-    /// `(self - other) / width`, matrix by matrix: with `self` and `other` the plants of
-    /// two linearizations, the central difference of the plant along the change.
-    pub(super) fn difference(&self, other: &Generalized, width: f64) -> Generalized {
-        let d = |x: &DMatrix<f64>, y: &DMatrix<f64>| (x - y) / width;
+    /// The generalized plant of `lin` (which must have the names the selection was made
+    /// for).
+    pub(super) fn apply(&self, lin: &Linearization) -> Generalized {
+        let (b, c, d) = (&lin.b, &lin.c, &lin.d);
+        let (pz_d, pv_d) = (&self.pz_y * d, &self.pv_y * d);
         Generalized {
-            a: d(&self.a, &other.a),
-            b1: d(&self.b1, &other.b1),
-            b2: d(&self.b2, &other.b2),
-            c1: d(&self.c1, &other.c1),
-            c2: d(&self.c2, &other.c2),
-            d11: d(&self.d11, &other.d11),
-            d12: d(&self.d12, &other.d12),
-            d21: d(&self.d21, &other.d21),
-            d22: d(&self.d22, &other.d22),
+            a: lin.a.clone(),
+            b1: b * &self.sw,
+            b2: b * &self.su,
+            c1: &self.pz_y * c,
+            c2: &self.pv_y * c,
+            d11: &pz_d * &self.sw + &self.pz_w,
+            d12: &pz_d * &self.su + &self.pz_u,
+            d21: &pv_d * &self.sw + &self.pv_w,
+            d22: pv_d * &self.su,
         }
     }
 
-    /// The inner product `sum <X, Y>` over the nine matrices.
-    pub(super) fn dot(&self, other: &Generalized) -> f64 {
-        self.a.dot(&other.a)
-            + self.b1.dot(&other.b1)
-            + self.b2.dot(&other.b2)
-            + self.c1.dot(&other.c1)
-            + self.c2.dot(&other.c2)
-            + self.d11.dot(&other.d11)
-            + self.d12.dot(&other.d12)
-            + self.d21.dot(&other.d21)
-            + self.d22.dot(&other.d22)
+    /// The adjoint of [`Selection::apply`]: from a gradient with respect to the
+    /// generalized plant to the gradient with respect to the linearization.
+    pub(super) fn adjoint(&self, g: &Generalized) -> LinearizationGradient {
+        let (swt, sut) = (self.sw.transpose(), self.su.transpose());
+        let (pzt, pvt) = (self.pz_y.transpose(), self.pv_y.transpose());
+        LinearizationGradient {
+            a: g.a.clone(),
+            b: &g.b1 * &swt + &g.b2 * &sut,
+            c: &pzt * &g.c1 + &pvt * &g.c2,
+            d: &pzt * (&g.d11 * &swt + &g.d12 * &sut) + &pvt * (&g.d21 * &swt + &g.d22 * &sut),
+        }
+    }
+}
+
+impl Generalized {
+    /// Connects `lin` and the controller's signal structure with exogenous `inputs` and
+    /// performance `outputs`.
+    #[cfg(test)]
+    pub(super) fn new(
+        lin: &Linearization,
+        controller: &Controller,
+        inputs: &[Input],
+        outputs: &[Output],
+    ) -> Result<Self, String> {
+        Ok(Selection::new(lin, controller, inputs, outputs)?.apply(lin))
     }
 
     /// `W z` with `w = F w_ext`: a shaping filter `F` before the exogenous inputs and a
@@ -223,6 +273,33 @@ impl Generalized {
             d21: &self.d21 * &f.d,
             d22: self.d22.clone(),
         })
+    }
+
+    /// The adjoint of [`Generalized::weighted`] (which is affine): from a gradient `g` with
+    /// respect to the weighted plant to the gradient with respect to the plant before
+    /// weighting, which has `n` states.
+    pub(super) fn unweighted_gradient(
+        g: &Generalized,
+        n: usize,
+        f: &StateSpace,
+        w: &StateSpace,
+    ) -> Generalized {
+        let (nf, no) = (f.states(), w.states());
+        let (fct, fdt, wbt, wdt) = (f.c.transpose(), f.d.transpose(), w.b.transpose(), w.d.transpose());
+        let ga = |r: usize, c: usize, nr: usize, nc: usize| g.a.view((r, c), (nr, nc)).into_owned();
+        let low = n + nf;
+        Generalized {
+            a: ga(0, 0, n, n),
+            b1: ga(0, n, n, nf) * &fct + g.b1.rows(0, n) * &fdt,
+            b2: g.b2.rows(0, n).into_owned(),
+            c1: &wbt * ga(low, 0, no, n) + &wdt * g.c1.columns(0, n),
+            c2: g.c2.columns(0, n).into_owned(),
+            d11: &wbt * (ga(low, n, no, nf) * &fct + g.b1.rows(low, no) * &fdt)
+                + &wdt * (g.c1.columns(n, nf) * &fct + &g.d11 * &fdt),
+            d12: &wbt * g.b2.rows(low, no) + &wdt * &g.d12,
+            d21: g.c2.columns(n, nf) * &fct + &g.d21 * &fdt,
+            d22: g.d22.clone(),
+        }
     }
 
     /// Closes the loop with `controller`.
@@ -529,6 +606,35 @@ mod tests {
         }
     }
 
+    /// `(x - y) / width`, matrix by matrix.
+    fn difference(x: &Generalized, y: &Generalized, width: f64) -> Generalized {
+        let d = |x: &DMatrix<f64>, y: &DMatrix<f64>| (x - y) / width;
+        Generalized {
+            a: d(&x.a, &y.a),
+            b1: d(&x.b1, &y.b1),
+            b2: d(&x.b2, &y.b2),
+            c1: d(&x.c1, &y.c1),
+            c2: d(&x.c2, &y.c2),
+            d11: d(&x.d11, &y.d11),
+            d12: d(&x.d12, &y.d12),
+            d21: d(&x.d21, &y.d21),
+            d22: d(&x.d22, &y.d22),
+        }
+    }
+
+    /// `sum <X, Y>` over the nine matrices.
+    fn dot(x: &Generalized, y: &Generalized) -> f64 {
+        x.a.dot(&y.a)
+            + x.b1.dot(&y.b1)
+            + x.b2.dot(&y.b2)
+            + x.c1.dot(&y.c1)
+            + x.c2.dot(&y.c2)
+            + x.d11.dot(&y.d11)
+            + x.d12.dot(&y.d12)
+            + x.d21.dot(&y.d21)
+            + x.d22.dot(&y.d22)
+    }
+
     /// The gradient through the generalized plant, weighted, with feedthrough from the
     /// controls to the measurements, against finite differences of the closed loop along
     /// random changes of every matrix of the linearization.
@@ -541,7 +647,7 @@ mod tests {
             DMatrix::identity(3, 3) * f.a[(0, 0)],
             DMatrix::identity(3, 3) * f.b[(0, 0)],
             DMatrix::identity(3, 3) * f.c[(0, 0)],
-            DMatrix::zeros(3, 3),
+            DMatrix::identity(3, 3) * 0.5,
         )
         .unwrap();
         let weight = StateSpace::new(
@@ -551,12 +657,8 @@ mod tests {
             DMatrix::identity(3, 3),
         )
         .unwrap();
-        let plant = |l: &Linearization| {
-            Generalized::new(l, &c, &INPUTS, &OUTPUTS)
-                .unwrap()
-                .weighted(&f, &weight)
-                .unwrap()
-        };
+        let selection = Selection::new(&lin, &c, &INPUTS, &OUTPUTS).unwrap();
+        let plant = |l: &Linearization| selection.apply(l).weighted(&f, &weight).unwrap();
         let cl = plant(&lin).close(&c).unwrap();
         let w = 1.3;
         let (_, grad) = hinf::top_singular_gradients(&cl.sys, w).unwrap().remove(0);
@@ -565,6 +667,13 @@ mod tests {
             a: mode.grad.clone(),
             ..MatrixGradient::zeros(cl.sys.states(), 3, 3)
         };
+        let back = |g: &MatrixGradient| {
+            let through = cl.plant_gradient(g);
+            let plain = Generalized::unweighted_gradient(&through, lin.a.nrows(), &f, &weight);
+            (through, selection.adjoint(&plain))
+        };
+        let (sigma_plant, sigma_lin) = back(&grad);
+        let (alpha_plant, alpha_lin) = back(&mode_grad);
         for trial in 0..3 {
             let (a, b, cc, d) = (
                 rng.matrix(5, 5),
@@ -580,20 +689,27 @@ mod tests {
                 ..lin.clone()
             };
             let h = 1e-6;
-            let dp = plant(&moved(h)).difference(&plant(&moved(-h)), 2.0 * h);
+            let dp = difference(&plant(&moved(h)), &plant(&moved(-h)), 2.0 * h);
             let sigma = |h: f64| hinf::sigma_max(&plant(&moved(h)).close(&c).unwrap().sys, w);
             let alpha =
                 |h: f64| abscissa::spectral_abscissa(&plant(&moved(h)).close(&c).unwrap().sys.a).unwrap();
+            let (fd_sigma, fd_alpha) = (
+                (sigma(h) - sigma(-h)) / (2.0 * h),
+                (alpha(h) - alpha(-h)) / (2.0 * h),
+            );
+            let (plus, minus) = (moved(h), moved(-h));
             for (what, an, fd) in [
+                ("sigma through the plant", dot(&sigma_plant, &dp), fd_sigma),
+                ("alpha through the plant", dot(&alpha_plant, &dp), fd_alpha),
                 (
-                    "sigma",
-                    cl.plant_gradient(&grad).dot(&dp),
-                    (sigma(h) - sigma(-h)) / (2.0 * h),
+                    "sigma through the linearization",
+                    sigma_lin.along(&plus, &minus, 2.0 * h),
+                    fd_sigma,
                 ),
                 (
-                    "alpha",
-                    cl.plant_gradient(&mode_grad).dot(&dp),
-                    (alpha(h) - alpha(-h)) / (2.0 * h),
+                    "alpha through the linearization",
+                    alpha_lin.along(&plus, &minus, 2.0 * h),
+                    fd_alpha,
                 ),
             ] {
                 assert!(

@@ -6,7 +6,7 @@
 //! is unstable they are infinite (the line search then rejects the step), and asking for
 //! their pieces there is an error, since the norm has no gradient.
 
-use super::interconnect::{ClosedLoop, Generalized};
+use super::interconnect::{ClosedLoop, Generalized, LinearizationGradient, Selection};
 use crate::controller::Controller;
 use crate::design::problem::lti_constraint::{Input, InputName, LtiConstraint, LtiKind, Output, OutputName};
 use crate::design::problem::space::DesignSpace;
@@ -65,8 +65,8 @@ pub struct ParameterStep<'l> {
 pub struct LtiCheck {
     pub constraint: usize,
     pub variant: String,
-    inputs: Vec<Input>,
-    outputs: Vec<Output>,
+    /// How every linearization of the variant connects into the constraint's plant.
+    selection: Selection,
 }
 
 impl LtiCheck {
@@ -112,25 +112,43 @@ impl LtiCheck {
         let check = LtiCheck {
             constraint,
             variant: variant.to_owned(),
-            inputs,
-            outputs,
+            selection: Selection::new(lin, c, &inputs, &outputs).map_err(err)?,
         };
-        check.plant(k, lin, c)?;
+        check.plant(k, lin)?;
         Ok(check)
     }
 
-    fn plant(&self, k: &LtiConstraint, lin: &Linearization, c: &Controller) -> Result<Generalized, String> {
-        let err = |e: String| format!("{} '{}': {e}", k.kind.label(), k.name);
-        let plain = Generalized::new(lin, c, &self.inputs, &self.outputs).map_err(err)?;
+    /// The constraint's plant on `lin`: the generalized plant, weighted unless the
+    /// constraint is a stability one.
+    fn plant(&self, k: &LtiConstraint, lin: &Linearization) -> Result<Generalized, String> {
+        let plain = self.selection.apply(lin);
         if k.kind == LtiKind::Abscissa {
             Ok(plain)
         } else {
-            plain.weighted(&k.filter, &k.weight).map_err(err)
+            plain
+                .weighted(&k.filter, &k.weight)
+                .map_err(|e| format!("{} '{}': {e}", k.kind.label(), k.name))
+        }
+    }
+
+    /// The adjoint of [`LtiCheck::plant`] at `lin`.
+    fn plant_adjoint(
+        &self,
+        k: &LtiConstraint,
+        lin: &Linearization,
+        g: &Generalized,
+    ) -> LinearizationGradient {
+        if k.kind == LtiKind::Abscissa {
+            self.selection.adjoint(g)
+        } else {
+            let n = lin.a.nrows();
+            self.selection
+                .adjoint(&Generalized::unweighted_gradient(g, n, &k.filter, &k.weight))
         }
     }
 
     fn close(&self, k: &LtiConstraint, c: &Controller, lin: &Linearization) -> Result<ClosedLoop, String> {
-        self.plant(k, lin, c)?
+        self.plant(k, lin)?
             .close(c)
             .map_err(|e| format!("{} '{}' ({}): {e}", k.kind.label(), k.name, self.variant))
     }
@@ -194,9 +212,11 @@ impl LtiCheck {
     /// value with its gradient (H2, variance).
     ///
     /// Gains get their gradients through the interconnection; each designed FMU parameter
-    /// gets the gradient through the generalized plant ([`ClosedLoop::plant_gradient`])
-    /// applied to the plant's central difference over its `steps` (a re-linearization, but
-    /// no loop closed again and no further norm or eigenvalue computation).
+    /// gets the gradient through the closed loop, the weights and the connection back to
+    /// the linearization ([`ClosedLoop::plant_gradient`], then the adjoints of the
+    /// weighting and of [`Selection::apply`]) applied to the central difference of the
+    /// linearization over its `steps`: a re-linearization per step, but no plant built, no
+    /// loop closed and no norm or eigenvalue computed again.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn pieces(
         &self,
@@ -210,19 +230,12 @@ impl LtiCheck {
     ) -> Result<Vec<Piece>, String> {
         let cl = self.close(k, c, lin)?;
         let order = c.order();
-        let moves = steps
-            .iter()
-            .map(|s| {
-                let (p, m) = (self.plant(k, s.plus, c)?, self.plant(k, s.minus, c)?);
-                Ok((s.index, p.difference(&m, s.width)))
-            })
-            .collect::<Result<Vec<_>, String>>()?;
         let piece = |value: f64, g: &MatrixGradient| {
             let mut grad = cl.design_gradient(space, order, g);
-            if !moves.is_empty() {
-                let through = cl.plant_gradient(g);
-                for (j, d) in &moves {
-                    grad[*j] = through.dot(d);
+            if !steps.is_empty() {
+                let through = self.plant_adjoint(k, lin, &cl.plant_gradient(g));
+                for s in steps {
+                    grad[s.index] = through.along(s.plus, s.minus, s.width);
                 }
             }
             Piece { value, grad, hard }
