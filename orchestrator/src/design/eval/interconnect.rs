@@ -68,25 +68,15 @@ pub struct Selection {
     pv_w: DMatrix<f64>,
 }
 
-/// The gradient of a function of a linearization with respect to its `A`, `B`, `C`, `D`.
-#[derive(Clone, Debug, PartialEq)]
-pub struct LinearizationGradient {
-    pub a: DMatrix<f64>,
-    pub b: DMatrix<f64>,
-    pub c: DMatrix<f64>,
-    pub d: DMatrix<f64>,
-}
-
-impl LinearizationGradient {
-    /// The derivative along the central difference of two linearizations `width` apart.
-    pub fn along(&self, plus: &Linearization, minus: &Linearization, width: f64) -> f64 {
-        let dot = |g: &DMatrix<f64>, p: &DMatrix<f64>, m: &DMatrix<f64>| g.dot(&(p - m));
-        (dot(&self.a, &plus.a, &minus.a)
-            + dot(&self.b, &plus.b, &minus.b)
-            + dot(&self.c, &plus.c, &minus.c)
-            + dot(&self.d, &plus.d, &minus.d))
-            / width
-    }
+/// The derivative along the central difference of two linearizations `width` apart, of a
+/// function whose gradient with respect to the linearization's `A`, `B`, `C`, `D` is `g`.
+pub fn along_difference(g: &MatrixGradient, plus: &Linearization, minus: &Linearization, width: f64) -> f64 {
+    let dot = |g: &DMatrix<f64>, p: &DMatrix<f64>, m: &DMatrix<f64>| g.dot(&(p - m));
+    (dot(&g.a, &plus.a, &minus.a)
+        + dot(&g.b, &plus.b, &minus.b)
+        + dot(&g.c, &plus.c, &minus.c)
+        + dot(&g.d, &plus.d, &minus.d))
+        / width
 }
 
 impl Selection {
@@ -193,11 +183,12 @@ impl Selection {
     }
 
     /// The adjoint of [`Selection::apply`]: from a gradient with respect to the
-    /// generalized plant to the gradient with respect to the linearization.
-    pub(super) fn adjoint(&self, g: &Generalized) -> LinearizationGradient {
+    /// generalized plant to the gradient with respect to the linearization's `A`, `B`,
+    /// `C`, `D`.
+    pub(super) fn adjoint(&self, g: &Generalized) -> MatrixGradient {
         let (swt, sut) = (self.sw.transpose(), self.su.transpose());
         let (pzt, pvt) = (self.pz_y.transpose(), self.pv_y.transpose());
-        LinearizationGradient {
+        MatrixGradient {
             a: g.a.clone(),
             b: &g.b1 * &swt + &g.b2 * &sut,
             c: &pzt * &g.c1 + &pvt * &g.c2,
@@ -207,18 +198,6 @@ impl Selection {
 }
 
 impl Generalized {
-    /// Connects `lin` and the controller's signal structure with exogenous `inputs` and
-    /// performance `outputs`.
-    #[cfg(test)]
-    pub(super) fn new(
-        lin: &Linearization,
-        controller: &Controller,
-        inputs: &[Input],
-        outputs: &[Output],
-    ) -> Result<Self, String> {
-        Ok(Selection::new(lin, controller, inputs, outputs)?.apply(lin))
-    }
-
     /// `W z` with `w = F w_ext`: a shaping filter `F` before the exogenous inputs and a
     /// weight `W` after the performance outputs.
     pub(super) fn weighted(&self, f: &StateSpace, w: &StateSpace) -> Result<Self, String> {
@@ -439,6 +418,15 @@ mod tests {
     use crate::norms::{abscissa, hinf};
     use faer::c64;
 
+    fn connect(
+        lin: &Linearization,
+        c: &Controller,
+        i: &[Input],
+        o: &[Output],
+    ) -> Result<Generalized, String> {
+        Ok(Selection::new(lin, c, i, o)?.apply(lin))
+    }
+
     fn names(prefix: &str, n: usize) -> Vec<String> {
         (0..n).map(|i| format!("{prefix}{i}")).collect()
     }
@@ -474,7 +462,7 @@ mod tests {
     fn loops_of_a_first_order_plant_with_integral_action() {
         let (ki, kx) = (2.0, -0.5);
         let (lin, c) = lag(ki, kx);
-        let tracking = Generalized::new(&lin, &c, &[Input::Reference(0)], &[Output::Plant(0)]).unwrap();
+        let tracking = connect(&lin, &c, &[Input::Reference(0)], &[Output::Plant(0)]).unwrap();
         let cl = tracking.close(&c).unwrap();
         // States [x, xi]: x' = (-1 + kx) x + ki xi, xi' = r - x.
         let expect = DMatrix::from_row_slice(2, 2, &[-1.0 + kx, ki, -1.0, 0.0]);
@@ -482,11 +470,11 @@ mod tests {
         // Integral action: unit DC gain from the reference.
         assert!((cl.sys.frequency_response(0.0)[(0, 0)] - c64::new(1.0, 0.0)).norm() < 1e-12);
         // Loop broken at the plant input: L = (ki / s - kx) / (s + 1), T = L / (1 + L).
-        let t = Generalized::new(&lin, &c, &[Input::PlantInput(0)], &[Output::Control(0)])
+        let t = connect(&lin, &c, &[Input::PlantInput(0)], &[Output::Control(0)])
             .unwrap()
             .close(&c)
             .unwrap();
-        let s_in = Generalized::new(&lin, &c, &[Input::PlantInput(0)], &[Output::PlantInput(0)])
+        let s_in = connect(&lin, &c, &[Input::PlantInput(0)], &[Output::PlantInput(0)])
             .unwrap()
             .close(&c)
             .unwrap();
@@ -504,7 +492,7 @@ mod tests {
     #[test]
     fn filters_and_weights_multiply_the_transfer() {
         let (lin, c) = lag(2.0, -0.5);
-        let g = Generalized::new(&lin, &c, &[Input::Reference(0)], &[Output::Error(0)]).unwrap();
+        let g = connect(&lin, &c, &[Input::Reference(0)], &[Output::Error(0)]).unwrap();
         let f = StateSpace::from_tf(&[3.0], &[1.0, 2.0]).unwrap();
         let w = StateSpace::from_tf(&[1.0, 1.0], &[1.0, 10.0]).unwrap();
         let plain = g.close(&c).unwrap().sys;
@@ -564,7 +552,7 @@ mod tests {
         let mut rng = Rng(1);
         let (lin, c) = with_feedthrough(&mut rng);
         let (n, k) = (lin.states.len(), c.order());
-        let g = Generalized::new(&lin, &c, &INPUTS, &OUTPUTS).unwrap();
+        let g = connect(&lin, &c, &INPUTS, &OUTPUTS).unwrap();
         let space = DesignSpace::all_gains(&c);
         let kappa = space.get(&c);
         let at = |kap: &[f64]| {
@@ -703,12 +691,12 @@ mod tests {
                 ("alpha through the plant", dot(&alpha_plant, &dp), fd_alpha),
                 (
                     "sigma through the linearization",
-                    sigma_lin.along(&plus, &minus, 2.0 * h),
+                    along_difference(&sigma_lin, &plus, &minus, 2.0 * h),
                     fd_sigma,
                 ),
                 (
                     "alpha through the linearization",
-                    alpha_lin.along(&plus, &minus, 2.0 * h),
+                    along_difference(&alpha_lin, &plus, &minus, 2.0 * h),
                     fd_alpha,
                 ),
             ] {

@@ -6,7 +6,7 @@
 //! is unstable they are infinite (the line search then rejects the step), and asking for
 //! their pieces there is an error, since the norm has no gradient.
 
-use super::interconnect::{ClosedLoop, Generalized, LinearizationGradient, Selection};
+use super::interconnect::{ClosedLoop, Generalized, Selection, along_difference};
 use crate::controller::Controller;
 use crate::design::problem::lti_constraint::{Input, InputName, LtiConstraint, LtiKind, Output, OutputName};
 use crate::design::problem::space::DesignSpace;
@@ -132,12 +132,7 @@ impl LtiCheck {
     }
 
     /// The adjoint of [`LtiCheck::plant`] at `lin`.
-    fn plant_adjoint(
-        &self,
-        k: &LtiConstraint,
-        lin: &Linearization,
-        g: &Generalized,
-    ) -> LinearizationGradient {
+    fn plant_adjoint(&self, k: &LtiConstraint, lin: &Linearization, g: &Generalized) -> MatrixGradient {
         if k.kind == LtiKind::Abscissa {
             self.selection.adjoint(g)
         } else {
@@ -235,7 +230,7 @@ impl LtiCheck {
             if !steps.is_empty() {
                 let through = self.plant_adjoint(k, lin, &cl.plant_gradient(g));
                 for s in steps {
-                    grad[s.index] = through.along(s.plus, s.minus, s.width);
+                    grad[s.index] = along_difference(&through, s.plus, s.minus, s.width);
                 }
             }
             Piece { value, grad, hard }
