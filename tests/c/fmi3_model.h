@@ -71,6 +71,8 @@ typedef struct {
     int next_defined;
     double next_time;
     int again;
+    /* Set by fmi3EnterInitializationMode: before it, FMI 3.0 allows no getter. */
+    int awake;
 } Model;
 
 static const unsigned state_vrs[AT_LEAST_ONE(NX)] = STATE_VRS;
@@ -132,6 +134,7 @@ EXPORT void fmi3FreeInstance(fmi3Instance c) { free(c); }
 EXPORT fmi3Status fmi3EnterInitializationMode(fmi3Instance c, fmi3Boolean td, double tol, double start, fmi3Boolean sd, double stop) {
     (void)td; (void)tol; (void)sd; (void)stop;
     ((Model *)c)->time = start;
+    ((Model *)c)->awake = 1;
     return fmi3OK;
 }
 EXPORT fmi3Status fmi3ExitInitializationMode(fmi3Instance c) {
@@ -169,6 +172,7 @@ EXPORT fmi3Status fmi3Reset(fmi3Instance c) {
 
 #define TYPED(Name, T, TYPE, STORE)                                                                                   \
     EXPORT fmi3Status fmi3Get##Name(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, T v[], size_t nv) {        \
+        if (!((Model *)c)->awake) return fail(c, "a getter called before fmi3EnterInitializationMode");               \
         model_derivatives(c);                                                                                         \
         TRANSFER(TYPE, STORE, v[at] = (T)m->STORE[e->offset + j]);                                                    \
     }                                                                                                                 \
@@ -189,6 +193,7 @@ TYPED(UInt64, uint64_t, T_UINT64, xi)
  * ARR[k], k < N). Boolean and String: the model's own arrays only. */
 #define NATIVE(Name, T, TYPE, ARR, BASE, N)                                                                           \
     EXPORT fmi3Status fmi3Get##Name(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, T v[], size_t nv) {        \
+        if (!((Model *)c)->awake) return fail(c, "a getter called before fmi3EnterInitializationMode");               \
         Model *m = c;                                                                                                 \
         size_t at = 0;                                                                                                \
         model_derivatives(m);                                                                                         \
@@ -228,6 +233,7 @@ NATIVE(Float64, double, T_FLOAT64, r, 0u, NR)
 NATIVE(Int32, int32_t, T_INT32, i, 1000u, NI)
 
 EXPORT fmi3Status fmi3GetBoolean(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, fmi3Boolean v[], size_t nv) {
+    if (!((Model *)c)->awake) return fail(c, "a getter called before fmi3EnterInitializationMode");
     Model *m = c;
     model_derivatives(m);
     if (nv != nvr) return fail(m, "wrong number of values");
@@ -247,6 +253,7 @@ EXPORT fmi3Status fmi3SetBoolean(fmi3Instance c, const fmi3ValueReference vr[], 
     return fmi3OK;
 }
 EXPORT fmi3Status fmi3GetString(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, fmi3String v[], size_t nv) {
+    if (!((Model *)c)->awake) return fail(c, "a getter called before fmi3EnterInitializationMode");
     Model *m = c;
     model_derivatives(m);
     if (nv != nvr) return fail(m, "wrong number of values");
@@ -267,6 +274,7 @@ EXPORT fmi3Status fmi3SetString(fmi3Instance c, const fmi3ValueReference vr[], s
     return fmi3OK;
 }
 EXPORT fmi3Status fmi3GetBinary(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, size_t sizes[], fmi3Binary v[], size_t nv) {
+    if (!((Model *)c)->awake) return fail(c, "a getter called before fmi3EnterInitializationMode");
     Model *m = c;
     size_t at = 0;
     model_derivatives(m);

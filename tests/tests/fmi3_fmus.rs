@@ -189,7 +189,8 @@ fn every_fmi3_type_and_array_element_reads_and_writes_as_fmpy_does() {
         );
     }
 
-    // One array element written alone keeps the others.
+    // Array elements written alone keep the others, though before initialization the
+    // frame refuses every getter, as FMI 3.0 does: the rest comes from the start values.
     fmusyn_ok(
         dir.path(),
         &[
@@ -202,11 +203,13 @@ fn every_fmi3_type_and_array_element_reads_and_writes_as_fmpy_does() {
             "--start-values",
             "u=1",
             "gains[2]=10",
+            "gains[3]=-4",
         ],
     );
     let gain = dir.path().join("gain.csv");
-    assert_eq!(on_grid(&gain, "y", &[0.1]), [14.0]);
+    assert_eq!(on_grid(&gain, "y", &[0.1]), [7.0]);
     assert_eq!(on_grid(&gain, "scaled[1]", &[0.1]), [1.0]);
+    assert_eq!(on_grid(&gain, "scaled[3]", &[0.1]), [-4.0]);
 }
 
 #[test]

@@ -1,9 +1,8 @@
 //! Errors of FMU loading and calls. Each displays as one line that names the FMU file.
 
-use std::fmt;
 use std::path::PathBuf;
 
-/// An `fmi2Status` as returned by a foreign library.
+/// An `fmi2Status` or `fmi3Status` as returned by a foreign library.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Status {
     Ok,
@@ -31,18 +30,25 @@ impl Status {
     }
 }
 
-impl fmt::Display for Status {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Status::Ok => f.write_str("fmi2OK"),
-            Status::Warning => f.write_str("fmi2Warning"),
-            Status::Discard => f.write_str("fmi2Discard"),
-            Status::Error => f.write_str("fmi2Error"),
-            Status::Fatal => f.write_str("fmi2Fatal"),
-            Status::Pending => f.write_str("fmi2Pending"),
-            Status::Invalid(v) => write!(f, "the invalid status {v}"),
-        }
+impl Status {
+    /// The status as the standard of `api` (`"fmi2"` or `"fmi3"`) spells it.
+    pub fn spelled(self, api: &str) -> String {
+        let name = match self {
+            Status::Ok => "OK",
+            Status::Warning => "Warning",
+            Status::Discard => "Discard",
+            Status::Error => "Error",
+            Status::Fatal => "Fatal",
+            Status::Pending => "Pending",
+            Status::Invalid(v) => return format!("the invalid status {v}"),
+        };
+        format!("{api}{name}")
     }
+}
+
+/// The standard a function name belongs to: its `fmi2` or `fmi3` prefix.
+fn api_of(function: &str) -> &str {
+    function.get(..4).filter(|p| *p == "fmi3").unwrap_or("fmi2")
 }
 
 /// What went wrong with an FMU.
@@ -58,7 +64,7 @@ pub enum FmuError {
     #[error("{}: {reason}", path.display())]
     Library { path: PathBuf, reason: String },
     /// An fmi2 function returned a failure status.
-    #[error("{fmu}: {function} returned {status}{}{}", time.map(|t| format!(" at t = {t}")).unwrap_or_default(), last_log(log))]
+    #[error("{fmu}: {function} returned {}{}{}", status.spelled(api_of(function)), time.map(|t| format!(" at t = {t}")).unwrap_or_default(), last_log(log))]
     Call {
         fmu: String,
         function: &'static str,
@@ -106,5 +112,30 @@ fn last_log(log: &[String]) -> String {
     } else {
         let kept: String = first.chars().take(EXCERPT).collect();
         format!(": {kept}... ({} more characters)", n - EXCERPT)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_failed_call_spells_the_status_as_its_standard_does() {
+        let call = |function: &'static str, status: Status| {
+            FmuError::Call {
+                fmu: "p.fmu".into(),
+                function,
+                status,
+                time: Some(0.5),
+                log: vec!["[fmi3Error]  logStatusError: too far".into()],
+            }
+            .to_string()
+        };
+        assert_eq!(
+            call("fmi3GetFloat64", Status::Error),
+            "p.fmu: fmi3GetFloat64 returned fmi3Error at t = 0.5: [fmi3Error]  logStatusError: too far"
+        );
+        assert!(call("fmi2DoStep", Status::Discard).contains("fmi2DoStep returned fmi2Discard at t = 0.5"));
+        assert!(call("fmi3DoStep", Status::Invalid(9)).contains("returned the invalid status 9"));
     }
 }

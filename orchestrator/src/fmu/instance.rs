@@ -7,6 +7,7 @@ use super::binding::{Binding, CallbackFunctions, Component, EventInfo, Kind, Raw
 use super::binding3::Binding3;
 use super::error::{FmuError, Status};
 use super::log::{LogSink, fmusyn_logger};
+use std::collections::HashMap;
 use std::ffi::{CString, c_void};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -49,6 +50,9 @@ pub struct Instance {
     /// The stop time of `setup_experiment` (FMI 3.0 passes it on entering
     /// initialization).
     stop: Option<f64>,
+    /// FMI 3.0, until initialization: the arrays written so far, element by element as
+    /// text, since their values cannot be read back before then (`None` afterwards).
+    staged: Option<HashMap<u32, Vec<Option<String>>>>,
 }
 
 // SAFETY: an FMU instance may be used from any thread as long as calls on it are not
@@ -131,6 +135,7 @@ impl Instance {
             live,
             time: 0.0,
             stop: None,
+            staged: None,
         })
     }
 

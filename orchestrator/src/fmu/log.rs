@@ -55,7 +55,7 @@ unsafe fn text(p: *const c_char) -> String {
     }
 }
 
-/// Receives the formatted messages from the C shim.
+/// Receives the formatted messages from the C shim (FMI 2.0).
 ///
 /// # Safety
 /// `env` is null or the `LogSink` given to the instance as its environment.
@@ -67,12 +67,29 @@ pub unsafe extern "C" fn fmusyn_log_sink(
     category: *const c_char,
     message: *const c_char,
 ) {
+    // SAFETY: the caller's contract.
+    unsafe { push(env, "fmi2", instance, status, category, message) }
+}
+
+/// Adds one message of an FMU of the standard `api` (`"fmi2"` or `"fmi3"`) to the sink
+/// `env`.
+///
+/// # Safety
+/// `env` is null or a live `LogSink`; the strings are null or NUL-terminated.
+pub(super) unsafe fn push(
+    env: *mut c_void,
+    api: &str,
+    instance: *const c_char,
+    status: c_int,
+    category: *const c_char,
+    message: *const c_char,
+) {
     let _ = std::panic::catch_unwind(|| {
         // SAFETY: see the function's contract.
         let Some(sink) = (unsafe { (env as *const LogSink).as_ref() }) else {
             return;
         };
-        let status = super::error::Status::from_raw(status);
+        let status = super::error::Status::from_raw(status).spelled(api);
         let line = unsafe {
             format!(
                 "[{status}] {} {}: {}",

@@ -153,13 +153,7 @@ impl Fmu {
             let attribute = if fmi3 { "instantiationToken" } else { "guid" };
             return Err(desc_err(format!("the {attribute} attribute is missing or empty")));
         }
-        let slots = fmi3.then(|| {
-            Arc::new(
-                (description.variables.iter())
-                    .filter_map(|v| Some((v.value_reference, (v.fmi3?, v.name.as_str().into()))))
-                    .collect(),
-            )
-        });
+        let slots = fmi3.then(|| Arc::new(Slots::new(&description.variables)));
         let label: Arc<str> = path.display().to_string().into();
         Ok(Fmu {
             path,

@@ -2,19 +2,47 @@
 //! call through the fmi3 functions behind the same Real, Integer, Boolean and String
 //! methods as FMI 2.0. Float32 reads as Real; the integer types and Enumerations read as
 //! Integer, 64 bits wide (a UInt64 above 2^63 - 1, or a value that does not fit the
-//! variable's type when set, is an error, not a wrap); Binary reads as hexadecimal text. An array element is read from, and written into, its whole array.
+//! variable's type when set, is an error, not a wrap); Binary reads as hexadecimal text. An array element is read from, and written into, its whole array;
+//! before initialization, when the FMU may not be read, the rest of the array is what was
+//! written before or the description's start values.
 
 use super::super::binding3::Binding3;
-use super::super::description::{Fmi3Type, Fmi3Value};
-use super::super::log::{LogSink, fmusyn_log_sink};
+use super::super::description::{Fmi3Type, Fmi3Value, ScalarVariable};
+use super::super::log::{LogSink, push};
 use super::{Api, EventUpdate, FmuError, Instance, Kind, MAX_EVENT_ITERATIONS};
 use std::collections::HashMap;
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// Where each value reference's value is, and its variable's name for messages.
-pub type Slots = HashMap<u32, (Fmi3Value, Arc<str>)>;
+/// Where each value reference's value is, its variable's name for messages, and the
+/// start values of the arrays.
+#[derive(Debug, Default)]
+pub struct Slots {
+    by_vr: HashMap<u32, (Fmi3Value, Arc<str>)>,
+    /// Each array's start values element by element, as the description writes them
+    /// (`None` for an element without one), by the array's value reference.
+    starts: HashMap<u32, Vec<Option<String>>>,
+}
+
+impl Slots {
+    /// The slots of an FMI 3.0 description's (expanded) variables.
+    pub fn new(variables: &[ScalarVariable]) -> Self {
+        let mut slots = Slots::default();
+        for var in variables {
+            let Some(v) = var.fmi3 else { continue };
+            slots
+                .by_vr
+                .insert(var.value_reference, (v, var.name.as_str().into()));
+            if v.elements > 1 {
+                let starts =
+                    (slots.starts.entry(v.value_reference)).or_insert_with(|| vec![None; v.elements]);
+                starts[v.element] = var.start.clone();
+            }
+        }
+        slots
+    }
+}
 
 /// A whole float array (or scalar) as read: where it is, its variable's name, its elements.
 type FloatArray<'a> = (Fmi3Value, &'a str, Vec<f64>);
@@ -27,7 +55,7 @@ unsafe extern "C" fn log_message(
     message: *const c_char,
 ) {
     // SAFETY: `env` is the instance's `LogSink`; the strings are the FMU's, or null.
-    unsafe { fmusyn_log_sink(env, std::ptr::null(), status, category, message) }
+    unsafe { push(env, "fmi3", std::ptr::null(), status, category, message) }
 }
 
 /// Reads the whole array (or scalar) `$v` with the getter `$f` into a `Vec<$t>`.
@@ -59,6 +87,15 @@ macro_rules! write {
             (b.common.$f)($self.component, &$v.value_reference, 1, buf.as_ptr(), buf.len())
         })?;
     }};
+}
+
+/// An `xs:boolean` as the description writes it.
+fn xml_boolean(text: &str) -> Option<bool> {
+    match text.trim() {
+        "true" | "1" => Some(true),
+        "false" | "0" => Some(false),
+        _ => None,
+    }
 }
 
 /// Converts every element of an integer array to the setter's type, or says which does
@@ -150,6 +187,7 @@ impl Instance {
             live,
             time: 0.0,
             stop: None,
+            staged: Some(HashMap::new()),
         })
     }
 
@@ -165,8 +203,7 @@ impl Instance {
         let Api::V3(_, slots) = &self.api else {
             unreachable!("an FMI 3.0 call on an FMI 2.0 instance")
         };
-        slots
-            .get(&vr)
+        (slots.by_vr.get(&vr))
             .map(|(v, n)| (*v, &**n))
             .ok_or_else(|| FmuError::Variable {
                 fmu: self.label.to_string(),
@@ -216,8 +253,9 @@ impl Instance {
                 stop.is_some(),
                 stop.unwrap_or(0.0),
             )
-        })
-        .map(drop)
+        })?;
+        self.staged = None;
+        Ok(())
     }
 
     pub(super) fn exit_initialization_mode3(&mut self) -> Result<(), FmuError> {
@@ -243,7 +281,50 @@ impl Instance {
         // SAFETY: `component` is live.
         let reset = self.invoke("fmi3Reset", false, || unsafe { (b.common.reset)(self.component) });
         self.time = 0.0;
+        self.staged = Some(HashMap::new());
         reset.map(drop)
+    }
+
+    /// The elements of the array `v` before some of them are written: until initialization
+    /// (when an FMI 3.0 FMU may not be read) the values written so far or else the
+    /// description's start values, parsed by `parse`; otherwise, or where an element has
+    /// no start value, what `read` gets from the FMU.
+    fn base<T>(
+        &self,
+        v: Fmi3Value,
+        parse: impl Fn(&str) -> Option<T>,
+        read: impl FnOnce() -> Result<Vec<T>, FmuError>,
+    ) -> Result<Vec<T>, FmuError> {
+        let Api::V3(_, slots) = &self.api else {
+            unreachable!("an FMI 3.0 call on an FMI 2.0 instance")
+        };
+        let known = (self.staged.as_ref())
+            .and_then(|staged| {
+                staged
+                    .get(&v.value_reference)
+                    .or_else(|| slots.starts.get(&v.value_reference))
+            })
+            .and_then(|texts| {
+                (texts.iter())
+                    .map(|t| t.as_deref().and_then(&parse))
+                    .collect::<Option<Vec<T>>>()
+            });
+        match known {
+            Some(values) if values.len() == v.elements => Ok(values),
+            _ => read(),
+        }
+    }
+
+    /// Keeps the array `v` as just written while it cannot be read back (see [`Self::base`]).
+    fn stage<T: ToString>(&mut self, v: Fmi3Value, values: &[T]) {
+        if let Some(staged) = &mut self.staged
+            && v.elements > 1
+        {
+            staged.insert(
+                v.value_reference,
+                values.iter().map(|x| Some(x.to_string())).collect(),
+            );
+        }
     }
 
     /// Every element of a Float32 or Float64 variable.
@@ -267,7 +348,7 @@ impl Instance {
 
     /// The whole arrays (or scalars) behind `vrs`, each read once: where the value is, its
     /// variable's name, and its elements. Scalars are read only if `scalars` (a setter
-    /// overwrites them whole).
+    /// overwrites them whole, and takes the rest of an array from [`Self::base`]).
     fn float_arrays(&self, vrs: &[u32], scalars: bool) -> Result<Vec<FloatArray<'_>>, FmuError> {
         let mut arrays: Vec<FloatArray<'_>> = Vec::new();
         for vr in vrs {
@@ -276,9 +357,10 @@ impl Instance {
                 .iter()
                 .any(|(a, _, _)| a.value_reference == v.value_reference)
             {
-                let all = match scalars || v.elements > 1 {
-                    true => self.floats(v, name)?,
-                    false => vec![0.0],
+                let all = match (scalars, v.elements > 1) {
+                    (true, _) => self.floats(v, name)?,
+                    (false, true) => self.base(v, |t| t.trim().parse().ok(), || self.floats(v, name))?,
+                    (false, false) => vec![0.0],
                 };
                 arrays.push((v, name, all));
             }
@@ -351,6 +433,10 @@ impl Instance {
                 ty => return Err(self.mismatch(name, ty, "a Real")),
             }
         }
+        let written: Vec<(Fmi3Value, Vec<f64>)> = arrays.into_iter().map(|(v, _, all)| (v, all)).collect();
+        for (v, all) in written {
+            self.stage(v, &all);
+        }
         Ok(())
     }
 
@@ -414,7 +500,7 @@ impl Instance {
             let mut all = if v.elements == 1 {
                 vec![0]
             } else {
-                self.integers(v, name)?
+                self.base(v, |t| t.trim().parse().ok(), || self.integers(v, name))?
             };
             all[v.element] = x;
             let err = |e: String| self.out_of_range(e);
@@ -471,6 +557,7 @@ impl Instance {
                 ),
                 ty => return Err(self.mismatch(name, ty, "an Integer")),
             }
+            self.stage(v, &all);
         }
         Ok(())
     }
@@ -497,10 +584,11 @@ impl Instance {
             let mut all = if v.elements == 1 {
                 vec![false]
             } else {
-                self.booleans(v, name)?
+                self.base(v, xml_boolean, || self.booleans(v, name))?
             };
             all[v.element] = x;
             write!(self, set_boolean, &all, v, "fmi3SetBoolean");
+            self.stage(v, &all);
         }
         Ok(())
     }
@@ -570,7 +658,7 @@ impl Instance {
             let mut all = if v.elements == 1 {
                 vec![String::new()]
             } else {
-                self.texts(v, name)?
+                self.base(v, |t| Some(t.to_owned()), || self.texts(v, name))?
             };
             all[v.element] = x.to_owned();
             let b = self.b3();
@@ -614,6 +702,7 @@ impl Instance {
             } else {
                 return Err(self.mismatch(name, v.ty, "a String"));
             }
+            self.stage(v, &all);
         }
         Ok(())
     }
