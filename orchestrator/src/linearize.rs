@@ -208,10 +208,14 @@ impl Linearization {
     /// The model with the states `frozen` left out (their rows and columns of `A`, their
     /// rows of `B`, their columns of `C`): exact for states that act on no other state and
     /// no output (heading, position), and otherwise the model with them held at their
-    /// operating point. Names that are not states are an error.
-    pub fn freeze(&self, frozen: &[String]) -> Result<Linearization, String> {
+    /// operating point. Names that are not states are an error; with none, the model is
+    /// returned as it is.
+    pub fn freeze(self, frozen: &[String]) -> Result<Linearization, String> {
         if let Some(name) = frozen.iter().find(|n| !self.states.contains(n)) {
             return Err(format!("'{name}' is not a state"));
+        }
+        if frozen.is_empty() {
+            return Ok(self);
         }
         let keep: Vec<usize> = (0..self.states.len())
             .filter(|&i| !frozen.contains(&self.states[i]))
@@ -222,7 +226,7 @@ impl Linearization {
             a: self.a.select_rows(&keep).select_columns(&keep),
             b: self.b.select_rows(&keep),
             c: self.c.select_columns(&keep),
-            ..self.clone()
+            ..self
         })
     }
 
@@ -254,7 +258,8 @@ mod tests {
             c: DMatrix::from_row_slice(1, 3, &[4.0, 5.0, 6.0]),
             d: DMatrix::zeros(1, 1),
         };
-        let f = lin.freeze(&["b".into()]).unwrap();
+        assert_eq!(lin.clone().freeze(&[]).unwrap().a, lin.a, "nothing frozen");
+        let f = lin.clone().freeze(&["b".into()]).unwrap();
         assert_eq!(f.states, ["a", "c"]);
         assert_eq!(f.x0, [1.0, 3.0]);
         assert_eq!(f.a, DMatrix::from_row_slice(2, 2, &[0.0, 2.0, 20.0, 22.0]));
