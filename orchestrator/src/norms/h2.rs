@@ -14,26 +14,22 @@ use nalgebra::DMatrix;
 /// `J = ||G||_2^2 = tr(C P C^T)` alone (one Lyapunov equation); infinite for an unstable
 /// system, which the Lyapunov solver detects, so stable systems need no eigenvalue solve.
 pub fn squared_value(sys: &StateSpace) -> Result<f64, NormError> {
-    Ok(controllability(sys)?.map_or(f64::INFINITY, |p| trace_cpc(sys, &p)))
+    let p = stable(sys, || lyapunov::solve(&sys.a, &(&sys.b * sys.b.transpose())))?;
+    Ok(p.map_or(f64::INFINITY, |p| trace_cpc(sys, &p)))
 }
 
 /// `J = ||G||_2^2` with its gradient (both Gramians, in one sign iteration); infinite
 /// (with a zero gradient) for an unstable system.
 pub fn squared_norm(sys: &StateSpace) -> Result<(f64, MatrixGradient), NormError> {
-    no_feedthrough(sys)?;
-    let (p, q) = match lyapunov::solve_both(
-        &sys.a,
-        &(&sys.b * sys.b.transpose()),
-        &(sys.c.transpose() * &sys.c),
-    ) {
-        Ok(gramians) => gramians,
-        Err(_) if abscissa::spectral_abscissa(&sys.a)? >= 0.0 => {
-            return Ok((
-                f64::INFINITY,
-                MatrixGradient::zeros(sys.states(), sys.inputs(), sys.outputs()),
-            ));
-        }
-        Err(e) => return Err(e),
+    let gramians = stable(sys, || {
+        let (bb, cc) = (&sys.b * sys.b.transpose(), sys.c.transpose() * &sys.c);
+        lyapunov::solve_both(&sys.a, &bb, &cc)
+    })?;
+    let Some((p, q)) = gramians else {
+        return Ok((
+            f64::INFINITY,
+            MatrixGradient::zeros(sys.states(), sys.inputs(), sys.outputs()),
+        ));
     };
     let j = trace_cpc(sys, &p);
     let grad = MatrixGradient {
@@ -55,11 +51,12 @@ fn no_feedthrough(sys: &StateSpace) -> Result<(), NormError> {
     }
 }
 
-/// The controllability Gramian `P`, or `None` for an unstable `A`.
-fn controllability(sys: &StateSpace) -> Result<Option<DMatrix<f64>>, NormError> {
+/// What `solve` gives (Lyapunov solutions of `sys`), or `None` where it fails because `A`
+/// is unstable; a transfer with direct feedthrough is an error.
+fn stable<T>(sys: &StateSpace, solve: impl FnOnce() -> Result<T, NormError>) -> Result<Option<T>, NormError> {
     no_feedthrough(sys)?;
-    match lyapunov::solve(&sys.a, &(&sys.b * sys.b.transpose())) {
-        Ok(p) => Ok(Some(p)),
+    match solve() {
+        Ok(x) => Ok(Some(x)),
         Err(_) if abscissa::spectral_abscissa(&sys.a)? >= 0.0 => Ok(None),
         Err(e) => Err(e),
     }

@@ -2,9 +2,10 @@
 //! call through the fmi3 functions behind the same Real, Integer, Boolean and String
 //! methods as FMI 2.0. Float32 reads as Real; the integer types and Enumerations read as
 //! Integer, 64 bits wide (a UInt64 above 2^63 - 1, or a value that does not fit the
-//! variable's type when set, is an error, not a wrap); Binary reads as hexadecimal text. An array element is read from, and written into, its whole array;
-//! before initialization, when the FMU may not be read, the rest of the array is what was
-//! written before or the description's start values.
+//! variable's type when set, is an error, not a wrap); Binary reads as hexadecimal text.
+//! An array element is read from, and written into, its whole array; before
+//! initialization, when the FMU may not be read, the rest of the array is what was written
+//! before or the description's start values.
 
 use super::super::binding3::Binding3;
 use super::super::description::{Fmi3Type, Fmi3Value, ScalarVariable};
@@ -198,12 +199,16 @@ impl Instance {
         }
     }
 
+    fn slots(&self) -> &Slots {
+        match &self.api {
+            Api::V3(_, slots) => slots,
+            Api::V2(_) => unreachable!("an FMI 3.0 call on an FMI 2.0 instance"),
+        }
+    }
+
     /// Where `vr`'s value is, and its variable's name.
     fn slot(&self, vr: u32) -> Result<(Fmi3Value, &str), FmuError> {
-        let Api::V3(_, slots) = &self.api else {
-            unreachable!("an FMI 3.0 call on an FMI 2.0 instance")
-        };
-        (slots.by_vr.get(&vr))
+        (self.slots().by_vr.get(&vr))
             .map(|(v, n)| (*v, &**n))
             .ok_or_else(|| FmuError::Variable {
                 fmu: self.label.to_string(),
@@ -295,9 +300,7 @@ impl Instance {
         parse: impl Fn(&str) -> Option<T>,
         read: impl FnOnce() -> Result<Vec<T>, FmuError>,
     ) -> Result<Vec<T>, FmuError> {
-        let Api::V3(_, slots) = &self.api else {
-            unreachable!("an FMI 3.0 call on an FMI 2.0 instance")
-        };
+        let slots = self.slots();
         let known = (self.staged.as_ref())
             .and_then(|staged| {
                 staged
