@@ -116,29 +116,49 @@ pub fn replace(path: &Path, bytes: &[u8], durable: bool) -> Result<(), String> {
     Ok(())
 }
 
-/// Replaces a file many times, syncing it to disk at most once per [`Self::INTERVAL`]
-/// (see [`replace`]); the write after the last one of a run should be [`write_atomic`].
+/// Replaces a file many times a second, as a checkpoint after every iterate: a write is
+/// made only if the last one is older than [`Self::INTERVAL`], and synced to disk only if
+/// the last synced one is older than [`Self::SYNC_INTERVAL`] (see [`replace`]). A killed
+/// process therefore loses at most the last [`Self::INTERVAL`] of work; the write after the
+/// last one of a run should be [`write_atomic`].
 #[derive(Debug)]
 pub struct Replacer {
+    written: Option<std::time::Instant>,
     synced: Option<std::time::Instant>,
 }
 
 impl Replacer {
+    /// The longest time between two writes.
+    pub const INTERVAL: std::time::Duration = std::time::Duration::from_millis(100);
     /// The longest time between two synced writes.
-    pub const INTERVAL: std::time::Duration = std::time::Duration::from_secs(1);
+    pub const SYNC_INTERVAL: std::time::Duration = std::time::Duration::from_secs(1);
 
-    /// A replacer whose first write is synced.
+    /// A replacer whose first write is made and synced.
     pub fn new() -> Self {
-        Replacer { synced: None }
+        Replacer {
+            written: None,
+            synced: None,
+        }
     }
 
-    /// Replaces `path` with `bytes`, synced if the last synced write is older than
-    /// [`Self::INTERVAL`].
+    /// Whether the next [`Self::write`] writes: the last write is older than
+    /// [`Self::INTERVAL`]. The caller may skip building the bytes otherwise.
+    pub fn due(&self) -> bool {
+        self.written.is_none_or(|t| t.elapsed() >= Self::INTERVAL)
+    }
+
+    /// Replaces `path` with `bytes` if [`Self::due`], synced if the last synced write is
+    /// older than [`Self::SYNC_INTERVAL`].
     pub fn write(&mut self, path: &Path, bytes: &[u8]) -> Result<(), String> {
-        let durable = self.synced.is_none_or(|t| t.elapsed() >= Self::INTERVAL);
+        if !self.due() {
+            return Ok(());
+        }
+        let durable = self.synced.is_none_or(|t| t.elapsed() >= Self::SYNC_INTERVAL);
         replace(path, bytes, durable)?;
+        let now = std::time::Instant::now();
+        self.written = Some(now);
         if durable {
-            self.synced = Some(std::time::Instant::now());
+            self.synced = Some(now);
         }
         Ok(())
     }

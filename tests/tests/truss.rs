@@ -330,7 +330,8 @@ fn a_run_killed_mid_iteration_resumes_to_the_uninterrupted_design() {
         .args(["design", p, "--out", "part", "--max-iterations", "150", "--quiet"])
         .spawn()
         .unwrap();
-    // The checkpoint is replaced atomically after every iteration: kill -9 after the 20th.
+    // The checkpoint is replaced atomically, at most ten times a second: kill -9 once it
+    // holds the 20th iteration or a later one.
     let checkpoint = dir.path().join("part/checkpoint.json");
     let t0 = std::time::Instant::now();
     loop {

@@ -1,7 +1,7 @@
 //! A design run through the problem's stages (`options.stages`: the linear stage on the
 //! FMU's linearization, then the nonlinear one on the FMU), each from the previous one's
-//! result, with a checkpoint after every accepted iterate so that a run cut short resumes
-//! where it was.
+//! result, with a checkpoint of the latest accepted iterate (at most a tenth of a second
+//! old) so that a run cut short resumes where it was.
 
 use super::error::DriverError;
 use crate::design::eval::optimize::feasible_set;
@@ -136,10 +136,10 @@ pub fn curve_pairs(ev: &Evaluator, initial: &[f64], best: &[f64]) -> Result<Vec<
         .collect())
 }
 
-/// Runs the stages of `problem` from `saved` (a new run's or a checkpoint's), writing
-/// `checkpoint` after every accepted iterate (synced to disk at least once a second and
-/// when a stage's run ends); a stop ends the run after the current
-/// iteration. `None` if every stage was finished already.
+/// Runs the stages of `problem` from `saved` (a new run's or a checkpoint's), replacing
+/// `checkpoint` with the latest accepted iterate at most every [`Replacer::INTERVAL`]
+/// while a stage runs, and whenever its run ends (synced then); a stop ends the run after
+/// the current iteration. `None` if every stage was finished already.
 pub fn run_stages<'a>(
     problem: &'a Problem,
     fmu: &'a Fmu,
@@ -162,14 +162,15 @@ pub fn run_stages<'a>(
         progress.stage_started(stage);
         let from = saved.state.clone();
         let mut reported = from.failures.len();
-        // Replaced after every iterate, synced to disk now and then and at the end.
+        // Replaced at most ten times a second and synced now and then while the run goes;
+        // written and synced whatever way it ends.
         let mut replacer = Replacer::new();
-        let mut write = |saved: &StagedCheckpoint, durable: bool| {
+        let write = |saved: &StagedCheckpoint, replacer: Option<&mut Replacer>| {
             let written = serde_json::to_vec(saved)
                 .map_err(|e| e.to_string())
-                .and_then(|b| match durable {
-                    true => write_atomic(checkpoint, &b),
-                    false => replacer.write(checkpoint, &b),
+                .and_then(|b| match replacer {
+                    None => write_atomic(checkpoint, &b),
+                    Some(r) => r.write(checkpoint, &b),
                 });
             written.err()
         };
@@ -177,12 +178,14 @@ pub fn run_stages<'a>(
             progress.iterate(r, point, &state.failures[reported..]);
             reported = state.failures.len();
             saved.stage = k;
-            saved.state = state.clone();
-            if let Some(e) = write(&saved, false) {
+            saved.state = state;
+            if replacer.due()
+                && let Some(e) = write(&saved, Some(&mut replacer))
+            {
                 progress.warn(&e);
             }
         });
-        if let Some(e) = write(&saved, true) {
+        if let Some(e) = write(&saved, None) {
             progress.warn(&e);
         }
         let outcome = outcome?;

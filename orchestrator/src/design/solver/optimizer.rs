@@ -79,7 +79,7 @@ impl Optimizer<'_> {
         initial: &[f64],
         from: Checkpoint,
         stop: &AtomicBool,
-        observe: impl FnMut(&Record, &F::Point, &Checkpoint),
+        observe: impl FnMut(&Record, &F::Point, Checkpoint),
     ) -> Result<Outcome<F::Point>, SolverError<F::Error>> {
         run(ev, initial, from, self.options, &self.set, stop, observe)
     }
@@ -92,7 +92,7 @@ fn run<F: DesignFunction>(
     o: &Options,
     set: &FeasibleSet,
     stop: &AtomicBool,
-    mut observe: impl FnMut(&Record, &F::Point, &Checkpoint),
+    mut observe: impl FnMut(&Record, &F::Point, Checkpoint),
 ) -> Result<Outcome<F::Point>, SolverError<F::Error>> {
     let (lower, upper) = (&set.lower, &set.upper);
     let start = Instant::now();
@@ -157,7 +157,7 @@ fn run<F: DesignFunction>(
     observe(
         &last,
         &point,
-        &state(it, &point, delta, &history, &metric, &failures),
+        state(it, &point, delta, &history, &metric, &failures),
     );
     let mut status = Status::MaxIterations;
     let (trust, initial_step) = o.trust_rule(point.smooth());
@@ -285,11 +285,7 @@ fn run<F: DesignFunction>(
         }
         let r = record(it, &point, step, xi, delta);
         history.push(r.clone());
-        observe(
-            &r,
-            &point,
-            &state(it, &point, delta, &history, &metric, &failures),
-        );
+        observe(&r, &point, state(it, &point, delta, &history, &metric, &failures));
     }
     if point.max_violation() == 0.0 && !point.smooth() {
         status = Status::Solved;
