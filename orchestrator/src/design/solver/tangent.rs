@@ -17,6 +17,7 @@ use super::function::Piece;
 use super::qp::{SparseRow, constraint_matrix, tight_settings};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
+use nalgebra::DMatrix;
 
 /// One row `c + grad . h` of the tangent model.
 #[derive(Clone, Debug, PartialEq)]
@@ -138,7 +139,57 @@ pub fn solve(
     }
 }
 
-/// The tangent program over all of `rows` (see [`solve`]).
+/// The change of variables `h = L^-T z` with `delta I + B = L L^T` (Cholesky), under which
+/// the quadratic term is `|z|^2 / 2`. A dense metric `B` makes Clarabel's `P` a dense
+/// `q x q` block, factored and multiplied in every interior-point iteration; whitened,
+/// `P` is diagonal and only the few rows of the program turn dense, which makes the
+/// program several times cheaper to solve. Its solution is the same step.
+struct Whitening {
+    /// `L^-1`, lower triangular.
+    inverse: DMatrix<f64>,
+}
+
+impl Whitening {
+    /// The whitening of `delta I + B` (`metric` is `B`, row-major `q x q`), or `None` if
+    /// there is no metric or the sum is not numerically positive definite.
+    fn of(delta: f64, metric: &[f64], q: usize) -> Option<Self> {
+        if metric.is_empty() {
+            return None;
+        }
+        let m = DMatrix::from_fn(q, q, |i, j| metric[i * q + j] + if i == j { delta } else { 0.0 });
+        let l = m.cholesky()?.unpack();
+        let inverse = l.solve_lower_triangular(&DMatrix::identity(q, q))?;
+        inverse
+            .iter()
+            .all(|v| v.is_finite())
+            .then_some(Whitening { inverse })
+    }
+
+    /// The row `a . h` over `z`: `(L^-1 a) . z`, as the nonzero `(j, value)` entries of
+    /// `a` (`j < q`) map to.
+    fn row(&self, a: impl Iterator<Item = (usize, f64)>) -> Vec<(usize, f64)> {
+        let q = self.inverse.nrows();
+        let mut w = vec![0.0; q];
+        for (j, v) in a {
+            for (i, wi) in w.iter_mut().enumerate().skip(j) {
+                *wi += self.inverse[(i, j)] * v;
+            }
+        }
+        w.into_iter().enumerate().filter(|(_, v)| *v != 0.0).collect()
+    }
+
+    /// The step `h = L^-T z`.
+    fn step(&self, z: &[f64]) -> Vec<f64> {
+        let q = z.len();
+        (0..q)
+            .map(|j| (j..q).map(|i| self.inverse[(i, j)] * z[i]).sum())
+            .collect()
+    }
+}
+
+/// The tangent program over all of `rows` (see [`solve`]): whitened when there is a
+/// metric, and solved again as it stands if the whitened program is not solved to the
+/// full tolerance (an interior point on an ill-conditioned metric may stall short of it).
 fn solve_rows(
     rows: &[Row],
     delta: f64,
@@ -147,43 +198,88 @@ fn solve_rows(
     upper: &[f64],
     constraints: &StepConstraints,
 ) -> Result<Tangent, NoStep> {
+    let program = |whitening: Option<&Whitening>| {
+        solve_program(rows, delta, metric, lower, upper, constraints, whitening)
+    };
+    if let Some(w) = Whitening::of(delta, metric, lower.len())
+        && let Ok((tangent, SolverStatus::Solved)) = program(Some(&w))
+    {
+        return Ok(tangent);
+    }
+    program(None).map(|(tangent, _)| tangent)
+}
+
+/// The tangent program over `rows`, in the variables `z` of `whitening` if given; with
+/// the interior point's status.
+fn solve_program(
+    rows: &[Row],
+    delta: f64,
+    metric: &[f64],
+    lower: &[f64],
+    upper: &[f64],
+    constraints: &StepConstraints,
+    whitening: Option<&Whitening>,
+) -> Result<(Tangent, SolverStatus), NoStep> {
     let q = lower.len();
-    // Variables: t, then h, then the budgets' auxiliary variables.
+    // Variables: t, then h (z when whitened), then the budgets' auxiliary variables.
     let n = q + 1 + constraints.extra;
+    // The entries over the variables of a row whose entries `(j, v)` are over h (`j < q`)
+    // and the auxiliary variables (`j >= q`).
+    let over_variables = |entries: &mut dyn Iterator<Item = (usize, f64)>| -> Vec<(usize, f64)> {
+        match whitening {
+            None => entries.map(|(j, v)| (j + 1, v)).collect(),
+            Some(w) => {
+                let (on_h, aux): (Vec<_>, Vec<_>) = entries.partition(|&(j, _)| j < q);
+                let mut row: Vec<_> = w
+                    .row(on_h.into_iter())
+                    .into_iter()
+                    .map(|(j, v)| (j + 1, v))
+                    .collect();
+                row.extend(aux.into_iter().map(|(j, v)| (j + 1, v)));
+                row
+            }
+        }
+    };
     // Constraint rows: model rows, the feasible set's, then finite bounds.
     let mut a_rows: Vec<SparseRow> = rows
         .iter()
         .map(|r| {
             let mut entries = vec![(0, -1.0)];
-            entries.extend(
-                r.grad
-                    .iter()
-                    .enumerate()
-                    .filter(|(_, g)| **g != 0.0)
-                    .map(|(j, g)| (j + 1, *g)),
-            );
+            entries.extend(over_variables(
+                &mut r.grad.iter().copied().enumerate().filter(|(_, g)| *g != 0.0),
+            ));
             (entries, -r.c)
         })
         .collect();
     for (entries, b) in &constraints.rows {
-        a_rows.push((entries.iter().map(|&(j, v)| (j + 1, v)).collect(), *b));
+        a_rows.push((over_variables(&mut entries.iter().copied()), *b));
     }
     for j in 0..q {
         if upper[j].is_finite() {
-            a_rows.push((vec![(j + 1, 1.0)], upper[j]));
+            a_rows.push((over_variables(&mut std::iter::once((j, 1.0))), upper[j]));
         }
         if lower[j].is_finite() {
-            a_rows.push((vec![(j + 1, -1.0)], -lower[j]));
+            a_rows.push((over_variables(&mut std::iter::once((j, -1.0))), -lower[j]));
         }
     }
     let (a, b) = constraint_matrix(&a_rows, n);
     let m = b.len();
-    // Upper triangle of P = blkdiag(0, delta I + B), column by column.
+    // Upper triangle of P = blkdiag(0, delta I + B), column by column (the identity when
+    // whitened).
     let (mut pcol, mut prow, mut pval) = (vec![0usize, 0], Vec::new(), Vec::new());
     for j in 0..q {
         for i in 0..=j {
-            let b = if metric.is_empty() { 0.0 } else { metric[i * q + j] };
-            let v = b + if i == j { delta } else { 0.0 };
+            let v = match (whitening, metric.is_empty()) {
+                (Some(_), _) => f64::from(u8::from(i == j)),
+                (None, true) => {
+                    if i == j {
+                        delta
+                    } else {
+                        0.0
+                    }
+                }
+                (None, false) => metric[i * q + j] + if i == j { delta } else { 0.0 },
+            };
             if v != 0.0 {
                 prow.push(i + 1);
                 pval.push(v);
@@ -209,18 +305,23 @@ fn solve_rows(
         | SolverStatus::MaxIterations => {}
         other => return Err(NoStep(format!("the tangent QP was not solved ({other:?})"))),
     }
-    let h = solver.solution.x[1..=q].to_vec();
+    let x = &solver.solution.x[1..=q];
+    let h = match whitening {
+        None => x.to_vec(),
+        Some(w) => w.step(x),
+    };
     if h.iter().any(|v| !v.is_finite()) {
         return Err(NoStep(format!(
             "the tangent QP was not solved ({:?})",
             solver.solution.status
         )));
     }
-    Ok(Tangent {
+    let tangent = Tangent {
         model: model_value(rows, &h),
         multipliers: solver.solution.z[..rows.len()].to_vec(),
         h,
-    })
+    };
+    Ok((tangent, solver.solution.status))
 }
 
 #[cfg(test)]
@@ -334,6 +435,73 @@ mod tests {
             "{:?}",
             sol.h
         );
+    }
+
+    /// A dense, badly conditioned metric (rank 2 of 4 plus a small delta), bounds on both
+    /// sides, a half-space and an L1 budget: the whitened program and the program as it
+    /// stands give the same step and multipliers.
+    #[test]
+    fn a_whitened_program_has_the_step_of_the_program_as_it_stands() {
+        let q = 4;
+        let (u, v) = ([1.0, 2.0, -1.0, 0.5], [0.0, 1.0, 3.0, -2.0]);
+        let metric: Vec<f64> = (0..q * q)
+            .map(|k| {
+                let (i, j) = (k / q, k % q);
+                5.0 * u[i] * u[j] + 0.5 * v[i] * v[j]
+            })
+            .collect();
+        let r = vec![
+            Row {
+                c: 0.0,
+                grad: vec![-1.0, 0.3, 0.2, -0.7],
+            },
+            Row {
+                c: -0.2,
+                grad: vec![0.5, -1.0, 0.0, 0.4],
+            },
+            Row {
+                c: -0.4,
+                grad: vec![0.0, 0.0, -1.0, 0.0],
+            },
+        ];
+        let set = FeasibleSet {
+            lower: vec![-1.0; q],
+            upper: vec![1.0; q],
+            rows: vec![],
+            budgets: vec![L1Constraint {
+                name: "budget".into(),
+                rows: vec![vec![1.0, 0.0, 1.0, 0.0], vec![0.0, 1.0, 0.0, -1.0]],
+                weights: vec![1.0, 2.0],
+                upper: 0.9,
+            }],
+        };
+        let mut c = set.step_constraints(&[0.1, 0.0, -0.1, 0.2], &[1.0; 4]);
+        c.rows.push((vec![(0, 1.0), (1, 1.0), (3, 1.0)], 0.3));
+        let (lower, upper) = (
+            [-0.5, -0.25, -2.0, f64::NEG_INFINITY],
+            [0.4, 0.6, f64::INFINITY, 0.5],
+        );
+        let delta = 1e-4;
+        let w = Whitening::of(delta, &metric, q).expect("positive definite");
+        let (white, status) = solve_program(&r, delta, &metric, &lower, &upper, &c, Some(&w)).unwrap();
+        let (plain, _) = solve_program(&r, delta, &metric, &lower, &upper, &c, None).unwrap();
+        assert_eq!(status, SolverStatus::Solved);
+        for (a, b) in white.h.iter().zip(&plain.h) {
+            assert!((a - b).abs() < 1e-7, "{:?} against {:?}", white.h, plain.h);
+        }
+        for (a, b) in white.multipliers.iter().zip(&plain.multipliers) {
+            assert!(
+                (a - b).abs() < 1e-7,
+                "{:?}",
+                (&white.multipliers, &plain.multipliers)
+            );
+        }
+        assert!(
+            plain.h.iter().any(|h| h.abs() > 0.1),
+            "a step that moves: {:?}",
+            plain.h
+        );
+        assert!(Whitening::of(0.0, &metric, q).is_none(), "singular: no whitening");
     }
 
     #[test]
