@@ -99,9 +99,16 @@ pub fn solve(
     upper: &[f64],
     constraints: &StepConstraints,
 ) -> Result<Tangent, NoStep> {
+    let setting = Setting {
+        delta,
+        metric,
+        lower,
+        upper,
+        constraints,
+    };
     let first = FIRST_ROWS.max(FIRST_ROWS_PER_VARIABLE * (lower.len() + 1));
     if rows.len() <= first {
-        return solve_rows(rows, delta, metric, lower, upper, constraints);
+        return solve_rows(rows, setting);
     }
     let mut order: Vec<usize> = (0..rows.len()).collect();
     order.sort_by(|&i, &j| rows[j].c.total_cmp(&rows[i].c).then(i.cmp(&j)));
@@ -112,7 +119,7 @@ pub fn solve(
     loop {
         let set: Vec<usize> = (0..rows.len()).filter(|&i| kept[i]).collect();
         let sub: Vec<Row> = set.iter().map(|&i| rows[i].clone()).collect();
-        let solved = solve_rows(&sub, delta, metric, lower, upper, constraints)?;
+        let solved = solve_rows(&sub, setting)?;
         let t = solved.model;
         let above = |r: &Row| {
             let value = r.c + r.grad.iter().zip(&solved.h).map(|(a, b)| a * b).sum::<f64>();
@@ -187,39 +194,42 @@ impl Whitening {
     }
 }
 
+/// What a tangent program has besides its rows (the arguments of [`solve`]).
+#[derive(Clone, Copy)]
+struct Setting<'a> {
+    delta: f64,
+    metric: &'a [f64],
+    lower: &'a [f64],
+    upper: &'a [f64],
+    constraints: &'a StepConstraints,
+}
+
 /// The tangent program over all of `rows` (see [`solve`]): whitened when there is a
 /// metric, and solved again as it stands if the whitened program is not solved to the
 /// full tolerance (an interior point on an ill-conditioned metric may stall short of it).
-fn solve_rows(
-    rows: &[Row],
-    delta: f64,
-    metric: &[f64],
-    lower: &[f64],
-    upper: &[f64],
-    constraints: &StepConstraints,
-) -> Result<Tangent, NoStep> {
-    let program = |whitening: Option<&Whitening>| {
-        solve_program(rows, delta, metric, lower, upper, constraints, whitening)
-    };
-    if let Some(w) = Whitening::of(delta, metric, lower.len())
-        && let Ok((tangent, SolverStatus::Solved)) = program(Some(&w))
+fn solve_rows(rows: &[Row], setting: Setting) -> Result<Tangent, NoStep> {
+    if let Some(w) = Whitening::of(setting.delta, setting.metric, setting.lower.len())
+        && let Ok((tangent, SolverStatus::Solved)) = solve_program(rows, setting, Some(&w))
     {
         return Ok(tangent);
     }
-    program(None).map(|(tangent, _)| tangent)
+    solve_program(rows, setting, None).map(|(tangent, _)| tangent)
 }
 
 /// The tangent program over `rows`, in the variables `z` of `whitening` if given; with
 /// the interior point's status.
 fn solve_program(
     rows: &[Row],
-    delta: f64,
-    metric: &[f64],
-    lower: &[f64],
-    upper: &[f64],
-    constraints: &StepConstraints,
+    setting: Setting,
     whitening: Option<&Whitening>,
 ) -> Result<(Tangent, SolverStatus), NoStep> {
+    let Setting {
+        delta,
+        metric,
+        lower,
+        upper,
+        constraints,
+    } = setting;
     let q = lower.len();
     // Variables: t, then h (z when whitened), then the budgets' auxiliary variables.
     let n = q + 1 + constraints.extra;
@@ -483,8 +493,15 @@ mod tests {
         );
         let delta = 1e-4;
         let w = Whitening::of(delta, &metric, q).expect("positive definite");
-        let (white, status) = solve_program(&r, delta, &metric, &lower, &upper, &c, Some(&w)).unwrap();
-        let (plain, _) = solve_program(&r, delta, &metric, &lower, &upper, &c, None).unwrap();
+        let setting = Setting {
+            delta,
+            metric: &metric,
+            lower: &lower,
+            upper: &upper,
+            constraints: &c,
+        };
+        let (white, status) = solve_program(&r, setting, Some(&w)).unwrap();
+        let (plain, _) = solve_program(&r, setting, None).unwrap();
         assert_eq!(status, SolverStatus::Solved);
         for (a, b) in white.h.iter().zip(&plain.h) {
             assert!((a - b).abs() < 1e-7, "{:?} against {:?}", white.h, plain.h);
@@ -552,7 +569,14 @@ mod tests {
             .collect();
         let (lower, upper) = ([-1.0; 4], [1.0; 4]);
         let none = StepConstraints::default();
-        let whole = solve_rows(&rows, 0.1, &[], &lower, &upper, &none).unwrap();
+        let setting = Setting {
+            delta: 0.1,
+            metric: &[],
+            lower: &lower,
+            upper: &upper,
+            constraints: &none,
+        };
+        let whole = solve_rows(&rows, setting).unwrap();
         let set = solve(&rows, 0.1, &[], &lower, &upper, &none).unwrap();
         let first = FIRST_ROWS.max(FIRST_ROWS_PER_VARIABLE * (q + 1));
         let mut highest: Vec<usize> = (0..rows.len()).collect();
