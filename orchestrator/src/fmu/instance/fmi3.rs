@@ -486,12 +486,32 @@ impl Instance {
         })
     }
 
+    /// The elements `vrs` name, each variable read once by `read` (every element of it)
+    /// however many of its elements are asked for.
+    fn elements<T: Clone>(
+        &self,
+        vrs: &[u32],
+        read: impl Fn(Fmi3Value, &str) -> Result<Vec<T>, FmuError>,
+    ) -> Result<Vec<T>, FmuError> {
+        let mut read_so_far: Vec<(u32, Vec<T>)> = Vec::new();
+        vrs.iter()
+            .map(|vr| {
+                let (v, name) = self.slot(*vr)?;
+                let k = match read_so_far.iter().position(|(r, _)| *r == v.value_reference) {
+                    Some(k) => k,
+                    None => {
+                        read_so_far.push((v.value_reference, read(v, name)?));
+                        read_so_far.len() - 1
+                    }
+                };
+                Ok(read_so_far[k].1[v.element].clone())
+            })
+            .collect()
+    }
+
     pub(super) fn get_integer3(&mut self, vrs: &[u32], values: &mut [i64]) -> Result<(), FmuError> {
         assert_eq!(vrs.len(), values.len());
-        for (vr, out) in vrs.iter().zip(values.iter_mut()) {
-            let (v, name) = self.slot(*vr)?;
-            *out = self.integers(v, name)?[v.element];
-        }
+        values.copy_from_slice(&self.elements(vrs, |v, name| self.integers(v, name))?);
         Ok(())
     }
 
@@ -574,10 +594,7 @@ impl Instance {
 
     pub(super) fn get_boolean3(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<(), FmuError> {
         assert_eq!(vrs.len(), values.len());
-        for (vr, out) in vrs.iter().zip(values.iter_mut()) {
-            let (v, name) = self.slot(*vr)?;
-            *out = self.booleans(v, name)?[v.element];
-        }
+        values.copy_from_slice(&self.elements(vrs, |v, name| self.booleans(v, name))?);
         Ok(())
     }
 
@@ -646,12 +663,7 @@ impl Instance {
     }
 
     pub(super) fn get_string3(&mut self, vrs: &[u32]) -> Result<Vec<String>, FmuError> {
-        vrs.iter()
-            .map(|vr| {
-                let (v, name) = self.slot(*vr)?;
-                Ok(self.texts(v, name)?.swap_remove(v.element))
-            })
-            .collect()
+        self.elements(vrs, |v, name| self.texts(v, name))
     }
 
     pub(super) fn set_string3(&mut self, vrs: &[u32], values: &[&str]) -> Result<(), FmuError> {
