@@ -197,7 +197,8 @@ impl LoopPlan {
                     step = Some((step_key(h), ad.transpose(), bdu));
                 }
                 let (_, ad, bdu) = step.as_ref().expect("set above");
-                product(&mut next, &sx, ad, false);
+                // The discretized A is dense: a blocked, vectorized product (matrixmultiply).
+                next.gemm(1.0, &sx, ad, 0.0);
                 product(&mut next, &su, bdu, true);
                 std::mem::swap(&mut sx, &mut next);
             }
