@@ -99,12 +99,15 @@ pub fn solve(
     upper: &[f64],
     constraints: &StepConstraints,
 ) -> Result<Tangent, NoStep> {
+    // The whitening of the metric, factored once for every program over a working set.
+    let whitening = Whitening::of(delta, metric, lower.len());
     let setting = Setting {
         delta,
         metric,
         lower,
         upper,
         constraints,
+        whitening: whitening.as_ref(),
     };
     let first = FIRST_ROWS.max(FIRST_ROWS_PER_VARIABLE * (lower.len() + 1));
     if rows.len() <= first {
@@ -194,7 +197,8 @@ impl Whitening {
     }
 }
 
-/// What a tangent program has besides its rows (the arguments of [`solve`]).
+/// What a tangent program has besides its rows (the arguments of [`solve`], and the
+/// metric's whitening if it has one).
 #[derive(Clone, Copy)]
 struct Setting<'a> {
     delta: f64,
@@ -202,33 +206,35 @@ struct Setting<'a> {
     lower: &'a [f64],
     upper: &'a [f64],
     constraints: &'a StepConstraints,
+    whitening: Option<&'a Whitening>,
 }
 
 /// The tangent program over all of `rows` (see [`solve`]): whitened when there is a
 /// metric, and solved again as it stands if the whitened program is not solved to the
 /// full tolerance (an interior point on an ill-conditioned metric may stall short of it).
 fn solve_rows(rows: &[Row], setting: Setting) -> Result<Tangent, NoStep> {
-    if let Some(w) = Whitening::of(setting.delta, setting.metric, setting.lower.len())
-        && let Ok((tangent, SolverStatus::Solved)) = solve_program(rows, setting, Some(&w))
+    if setting.whitening.is_some()
+        && let Ok((tangent, SolverStatus::Solved)) = solve_program(rows, setting)
     {
         return Ok(tangent);
     }
-    solve_program(rows, setting, None).map(|(tangent, _)| tangent)
+    let plain = Setting {
+        whitening: None,
+        ..setting
+    };
+    solve_program(rows, plain).map(|(tangent, _)| tangent)
 }
 
-/// The tangent program over `rows`, in the variables `z` of `whitening` if given; with
-/// the interior point's status.
-fn solve_program(
-    rows: &[Row],
-    setting: Setting,
-    whitening: Option<&Whitening>,
-) -> Result<(Tangent, SolverStatus), NoStep> {
+/// The tangent program over `rows`, in the variables `z` of the setting's whitening if
+/// it has one; with the interior point's status.
+fn solve_program(rows: &[Row], setting: Setting) -> Result<(Tangent, SolverStatus), NoStep> {
     let Setting {
         delta,
         metric,
         lower,
         upper,
         constraints,
+        whitening,
     } = setting;
     let q = lower.len();
     // Variables: t, then h (z when whitened), then the budgets' auxiliary variables.
@@ -279,16 +285,11 @@ fn solve_program(
     let (mut pcol, mut prow, mut pval) = (vec![0usize, 0], Vec::new(), Vec::new());
     for j in 0..q {
         for i in 0..=j {
-            let v = match (whitening, metric.is_empty()) {
-                (Some(_), _) => f64::from(u8::from(i == j)),
-                (None, true) => {
-                    if i == j {
-                        delta
-                    } else {
-                        0.0
-                    }
-                }
-                (None, false) => metric[i * q + j] + if i == j { delta } else { 0.0 },
+            let diagonal = if i == j { 1.0 } else { 0.0 };
+            let v = match whitening {
+                Some(_) => diagonal,
+                None if metric.is_empty() => delta * diagonal,
+                None => metric[i * q + j] + delta * diagonal,
             };
             if v != 0.0 {
                 prow.push(i + 1);
@@ -493,15 +494,20 @@ mod tests {
         );
         let delta = 1e-4;
         let w = Whitening::of(delta, &metric, q).expect("positive definite");
-        let setting = Setting {
+        let plain = Setting {
             delta,
             metric: &metric,
             lower: &lower,
             upper: &upper,
             constraints: &c,
+            whitening: None,
         };
-        let (white, status) = solve_program(&r, setting, Some(&w)).unwrap();
-        let (plain, _) = solve_program(&r, setting, None).unwrap();
+        let white = Setting {
+            whitening: Some(&w),
+            ..plain
+        };
+        let (white, status) = solve_program(&r, white).unwrap();
+        let (plain, _) = solve_program(&r, plain).unwrap();
         assert_eq!(status, SolverStatus::Solved);
         for (a, b) in white.h.iter().zip(&plain.h) {
             assert!((a - b).abs() < 1e-7, "{:?} against {:?}", white.h, plain.h);
@@ -575,6 +581,7 @@ mod tests {
             lower: &lower,
             upper: &upper,
             constraints: &none,
+            whitening: None,
         };
         let whole = solve_rows(&rows, setting).unwrap();
         let set = solve(&rows, 0.1, &[], &lower, &upper, &none).unwrap();

@@ -349,10 +349,10 @@ impl Instance {
         })
     }
 
-    /// The whole arrays (or scalars) behind `vrs`, each read once: where the value is, its
-    /// variable's name, and its elements. Scalars are read only if `scalars` (a setter
-    /// overwrites them whole, and takes the rest of an array from [`Self::base`]).
-    fn float_arrays(&self, vrs: &[u32], scalars: bool) -> Result<Vec<FloatArray<'_>>, FmuError> {
+    /// The whole arrays (or scalars) behind `vrs` that a setter writes, each taken once:
+    /// where the value is, its variable's name, and its elements (an array's from
+    /// [`Self::base`]; a scalar is overwritten whole, so it is not read).
+    fn float_arrays(&self, vrs: &[u32]) -> Result<Vec<FloatArray<'_>>, FmuError> {
         let mut arrays: Vec<FloatArray<'_>> = Vec::new();
         for vr in vrs {
             let (v, name) = self.slot(*vr)?;
@@ -360,10 +360,9 @@ impl Instance {
                 .iter()
                 .any(|(a, _, _)| a.value_reference == v.value_reference)
             {
-                let all = match (scalars, v.elements > 1) {
-                    (true, _) => self.floats(v, name)?,
-                    (false, true) => self.base(v, |t| t.trim().parse().ok(), || self.floats(v, name))?,
-                    (false, false) => vec![0.0],
+                let all = match v.elements > 1 {
+                    true => self.base(v, |t| t.trim().parse().ok(), || self.floats(v, name))?,
+                    false => vec![0.0],
                 };
                 arrays.push((v, name, all));
             }
@@ -388,14 +387,7 @@ impl Instance {
                 })
                 .map(drop);
         }
-        let arrays = self.float_arrays(vrs, true)?;
-        for (vr, out) in vrs.iter().zip(values.iter_mut()) {
-            let (v, _) = self.slot(*vr)?;
-            let (_, _, all) = (arrays.iter())
-                .find(|(a, _, _)| a.value_reference == v.value_reference)
-                .expect("every array was read");
-            *out = all[v.element];
-        }
+        values.copy_from_slice(&self.elements(vrs, |v, name| self.floats(v, name))?);
         Ok(())
     }
 
@@ -417,7 +409,7 @@ impl Instance {
                 .map(drop);
         }
         // Each array is read once, takes its new elements, and is written once.
-        let mut arrays = self.float_arrays(vrs, false)?;
+        let mut arrays = self.float_arrays(vrs)?;
         for (vr, &x) in vrs.iter().zip(values) {
             let (v, _) = self.slot(*vr)?;
             let (_, _, all) = (arrays.iter_mut())
