@@ -54,7 +54,8 @@ pub struct ControllerFile {
     /// Design only: entries kept at their start value, by name (`"kx[2,5]"`, 1-based).
     #[serde(default)]
     pub fixed: Vec<Spanned<String>>,
-    /// Design only: `"ki[1,1]" = [lower, upper]`.
+    /// Design only: `"ki[1,1]" = [lower, upper]`, or `"ki" = [lower, upper]` for every
+    /// free entry of `ki` (an entry's own bounds override the matrix's).
     #[serde(default)]
     pub bounds: BTreeMap<String, [f64; 2]>,
 }

@@ -32,6 +32,11 @@ pub struct Options {
     pub step_tolerance: f64,
     /// Stop when the predicted decrease is smaller than this.
     pub model_tolerance: f64,
+    /// Stop (`Converged`) when a run with a smooth objective, feasible over its last
+    /// [`OBJECTIVE_WINDOW`] iterations, lowered the objective by less than
+    /// `objective_tolerance * (1 + |f|)` over them: seed 001's test on the objective's
+    /// change over successive iterations. 0 turns the test off.
+    pub objective_tolerance: f64,
     /// Central instead of forward differences for the trajectory sensitivities.
     pub central_differences: bool,
     /// Local maxima of each envelope's violation kept in the tangent program.
@@ -53,6 +58,10 @@ pub struct Options {
     /// `"linear"` (the FMU's linearization per variant) and `"nonlinear"` (the FMU).
     pub stages: Vec<Stage>,
 }
+
+/// The iterations over which [`Options::objective_tolerance`] measures the objective's
+/// change.
+pub const OBJECTIVE_WINDOW: usize = 10;
 
 /// How the quadratic weight follows a step accepted at full length.
 #[derive(Clone, Copy, Debug, Deserialize, serde::Serialize, PartialEq, Eq)]
@@ -112,6 +121,7 @@ impl Default for Options {
             initial_step: None,
             step_tolerance: 1e-8,
             model_tolerance: 1e-12,
+            objective_tolerance: 1e-9,
             central_differences: false,
             samples_per_envelope: 12,
             peaks_per_band: 8,

@@ -159,14 +159,26 @@ impl DesignSpace {
         Ok(())
     }
 
-    /// Sets the bounds of a variable.
+    /// Sets the bounds of a variable, or of every free entry of a gain matrix named
+    /// without an index (`"kx"`).
     pub(super) fn bound(&mut self, name: &str, lower: f64, upper: f64) -> Result<(), String> {
         if lower.is_nan() || upper.is_nan() || lower > upper {
             return Err(format!("lower bound {lower} is above upper bound {upper}"));
         }
-        let i = self.find(name)?;
-        self.vars[i].lower = lower;
-        self.vars[i].upper = upper;
+        let key: String = name.chars().filter(|c| !c.is_whitespace()).collect();
+        let entries = format!("{key}[");
+        let matrix: Vec<usize> = (0..self.vars.len())
+            .filter(|&i| !self.vars[i].is_parameter() && self.vars[i].name.starts_with(&entries))
+            .collect();
+        let chosen = if key.contains('[') || matrix.is_empty() {
+            vec![self.find(name)?]
+        } else {
+            matrix
+        };
+        for i in chosen {
+            self.vars[i].lower = lower;
+            self.vars[i].upper = upper;
+        }
         Ok(())
     }
 

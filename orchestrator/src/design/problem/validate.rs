@@ -180,7 +180,9 @@ fn controller(file: &ProblemFile, at: &At) -> Result<(Controller, DesignSpace), 
             .fix(name.get_ref())
             .map_err(|e| format!("{}: controller.fixed: {e}", at(name)))?;
     }
-    for (name, [lo, hi]) in &c.bounds {
+    // Whole matrices first, so that the bounds of single entries override theirs.
+    let (matrices, entries): (Vec<_>, Vec<_>) = c.bounds.iter().partition(|(name, _)| !name.contains('['));
+    for (name, [lo, hi]) in matrices.into_iter().chain(entries) {
         space
             .bound(name, *lo, *hi)
             .map_err(|e| format!("controller.bounds.\"{name}\": {e}"))?;
@@ -648,6 +650,27 @@ upper = [[0.0, 5.0]]
         assert!(e.contains("line") && e.contains("stop_tme"), "{e}");
         let e = parse(&OK.replace("[0.0, 10.0]", "[2.0, 10.0]")).unwrap_err();
         assert!(e.contains("outside its bounds"), "{e}");
+    }
+
+    #[test]
+    fn a_matrix_bound_covers_its_free_entries_and_an_entry_bound_overrides_it() {
+        let bounded = |bounds: &str| {
+            let p = parse(&OK.replace("bounds = { \"ki[1,1]\" = [0.0, 10.0] }", bounds))?;
+            let v = &p.space.vars[0];
+            Ok::<_, String>((v.name.clone(), v.lower, v.upper))
+        };
+        let ki = |lo: f64, hi: f64| Ok(("ki[1,1]".to_string(), lo, hi));
+        assert_eq!(bounded("bounds = { ki = [-1.0, 5.0] }"), ki(-1.0, 5.0));
+        assert_eq!(
+            bounded("bounds = { \"ki[1,1]\" = [0.0, 10.0], ki = [-1.0, 5.0] }"),
+            ki(0.0, 10.0)
+        );
+        // kx's one entry is fixed: no free entry to bound.
+        let e = bounded("bounds = { kx = [-1.0, 1.0] }").unwrap_err();
+        assert!(
+            e.contains("controller.bounds.\"kx\"") && e.contains("no design variable 'kx'"),
+            "{e}"
+        );
     }
 
     #[test]

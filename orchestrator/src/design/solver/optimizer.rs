@@ -24,7 +24,7 @@ use super::feasible_set::FeasibleSet;
 use super::function::{DesignFunction, Evaluated};
 use super::solution::{Checkpoint, Outcome, Record, Status, Timing, TrialFailure};
 use super::tangent::{model_rows, solve};
-use crate::design::settings::{Metric, Options, Trust};
+use crate::design::settings::{Metric, OBJECTIVE_WINDOW, Options, Trust};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
@@ -55,6 +55,17 @@ fn initial_delta(mut delta: f64, target: f64, length: impl Fn(f64) -> f64) -> f6
         (delta, step) = (lower, longer);
     }
     delta
+}
+
+/// Whether the last [`OBJECTIVE_WINDOW`] iterations were feasible and lowered the
+/// objective by less than `tolerance * (1 + |f|)` in all.
+fn stalled(history: &[Record], tolerance: f64) -> bool {
+    let Some(first) = history.len().checked_sub(OBJECTIVE_WINDOW + 1) else {
+        return false;
+    };
+    let window = &history[first..];
+    let (start, end) = (&window[0], &window[OBJECTIVE_WINDOW]);
+    window.iter().all(|r| r.max_violation == 0.0) && start.f - end.f < tolerance * (1.0 + end.f.abs())
 }
 
 fn norm(v: &[f64]) -> f64 {
@@ -286,6 +297,10 @@ fn run<F: DesignFunction>(
         let r = record(it, &point, step, xi, delta);
         history.push(r.clone());
         observe(&r, &point, state(it, &point, delta, &history, &metric, &failures));
+        if point.smooth() && stalled(&history, o.objective_tolerance) {
+            status = Status::Converged;
+            break;
+        }
     }
     if point.max_violation() == 0.0 && !point.smooth() {
         status = Status::Solved;
@@ -644,6 +659,35 @@ mod tests {
         let x = &o.best.kappa;
         assert!((x[0] - 1.0).abs() < 1e-4 && x[1].abs() < 1e-4, "{x:?}");
         assert!(o.best.g.unwrap().abs() < 1e-6 && o.initial.g == Some(5.0));
+    }
+
+    #[test]
+    fn a_smooth_objective_that_stops_falling_has_converged() {
+        // min x^4 from x = 1: the steps shrink with the gradient 4 x^3, so the objective
+        // stops moving long before the step vanishes.
+        let toy = quadratic(|x| (x[0].powi(4) + x[1] * x[1], vec![4.0 * x[0].powi(3), 2.0 * x[1]]));
+        let o = solve_toy(&toy, &[1.0, 0.0], &Options::default(), false);
+        assert_eq!(o.status, Status::Converged);
+        let f: Vec<f64> = o.history.iter().map(|r| r.f).collect();
+        let n = f.len() - 1;
+        let tolerance = Options::default().objective_tolerance;
+        assert!(f[n - OBJECTIVE_WINDOW] - f[n] < tolerance * (1.0 + f[n]), "{f:?}");
+        assert!(
+            f[n - OBJECTIVE_WINDOW - 1] - f[n - 1] >= tolerance * (1.0 + f[n - 1]),
+            "{f:?}"
+        );
+        // Without the test the run goes on to a vanishing step or the cap.
+        let off = Options {
+            objective_tolerance: 0.0,
+            ..Options::default()
+        };
+        let longer = solve_toy(&toy, &[1.0, 0.0], &off, false);
+        assert_ne!(longer.status, Status::Converged);
+        assert!(
+            longer.iterations > o.iterations,
+            "{} iterations",
+            longer.iterations
+        );
     }
 
     #[test]

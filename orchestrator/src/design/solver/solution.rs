@@ -11,6 +11,9 @@ pub enum Status {
     Solved,
     /// The tangent step vanished: a stationary point of the violation.
     Stationary,
+    /// Feasible, with a smooth objective that stopped falling: less than
+    /// `objective_tolerance` (relative) over the last `OBJECTIVE_WINDOW` iterations.
+    Converged,
     /// No step gives sufficient decrease, even with a tighter trust weight.
     LineSearchFailed,
     MaxIterations,

@@ -88,9 +88,11 @@ const ROW_TOLERANCE: f64 = 1e-10;
 /// and are inactive at the step; their constraints only cost factorization time. So a
 /// large program is solved over a working set, the highest rows first; every row left out
 /// is then checked at the step, those above `t` join the set and the program is solved
-/// again. The program over a working set is a relaxation, so the step it ends with, once
-/// every row holds, is the step of the whole program (its left-out rows have zero
-/// multipliers). A program with few rows is solved whole, at once.
+/// again. The same holds for the bounds of a whitened program, where each bound is a
+/// dense row: it starts with none, and a bound joins when the step crosses it. The
+/// program over a working set is a relaxation, so the step it ends with, once every row
+/// and bound holds, is the step of the whole program (what was left out has zero
+/// multipliers). A program with few rows and no metric is solved whole, at once.
 pub fn solve(
     rows: &[Row],
     delta: f64,
@@ -101,27 +103,34 @@ pub fn solve(
 ) -> Result<Tangent, NoStep> {
     // The whitening of the metric, factored once for every program over a working set.
     let whitening = Whitening::of(delta, metric, lower.len());
-    let setting = Setting {
-        delta,
-        metric,
-        lower,
-        upper,
-        constraints,
-        whitening: whitening.as_ref(),
-    };
     let first = FIRST_ROWS.max(FIRST_ROWS_PER_VARIABLE * (lower.len() + 1));
-    if rows.len() <= first {
-        return solve_rows(rows, setting);
+    let mut kept = vec![rows.len() <= first; rows.len()];
+    if rows.len() > first {
+        let mut order: Vec<usize> = (0..rows.len()).collect();
+        order.sort_by(|&i, &j| rows[j].c.total_cmp(&rows[i].c).then(i.cmp(&j)));
+        for &i in &order[..first] {
+            kept[i] = true;
+        }
     }
-    let mut order: Vec<usize> = (0..rows.len()).collect();
-    order.sort_by(|&i, &j| rows[j].c.total_cmp(&rows[i].c).then(i.cmp(&j)));
-    let mut kept = vec![false; rows.len()];
-    for &i in &order[..first] {
-        kept[i] = true;
-    }
+    // The bounds in the working set: all of them unless whitened.
+    let (mut low, mut high) = match whitening {
+        Some(_) => (
+            vec![f64::NEG_INFINITY; lower.len()],
+            vec![f64::INFINITY; upper.len()],
+        ),
+        None => (lower.to_vec(), upper.to_vec()),
+    };
     loop {
         let set: Vec<usize> = (0..rows.len()).filter(|&i| kept[i]).collect();
         let sub: Vec<Row> = set.iter().map(|&i| rows[i].clone()).collect();
+        let setting = Setting {
+            delta,
+            metric,
+            lower: &low,
+            upper: &high,
+            constraints,
+            whitening: whitening.as_ref(),
+        };
         let solved = solve_rows(&sub, setting)?;
         let t = solved.model;
         let above = |r: &Row| {
@@ -132,6 +141,13 @@ pub fn solve(
         for (i, r) in rows.iter().enumerate() {
             if !kept[i] && above(r) {
                 kept[i] = true;
+                grown = true;
+            }
+        }
+        for (j, &h) in solved.h.iter().enumerate() {
+            let left_out = low[j] != lower[j] || high[j] != upper[j];
+            if left_out && (h > upper[j] || h < lower[j]) {
+                (low[j], high[j]) = (lower[j], upper[j]);
                 grown = true;
             }
         }
@@ -451,8 +467,10 @@ mod tests {
     /// A dense, badly conditioned metric (rank 2 of 4 plus a small delta), bounds on both
     /// sides, a half-space and an L1 budget: the whitened program and the program as it
     /// stands give the same step and multipliers.
-    #[test]
-    fn a_whitened_program_has_the_step_of_the_program_as_it_stands() {
+    /// A program under a rank-deficient metric with two-sided bounds, a half-space and an
+    /// L1 budget: metric, rows, step constraints, lower and upper bounds.
+    #[allow(clippy::type_complexity)]
+    fn dense_program() -> (Vec<f64>, Vec<Row>, StepConstraints, [f64; 4], [f64; 4]) {
         let q = 4;
         let (u, v) = ([1.0, 2.0, -1.0, 0.5], [0.0, 1.0, 3.0, -2.0]);
         let metric: Vec<f64> = (0..q * q)
@@ -492,6 +510,13 @@ mod tests {
             [-0.5, -0.25, -2.0, f64::NEG_INFINITY],
             [0.4, 0.6, f64::INFINITY, 0.5],
         );
+        (metric, r, c, lower, upper)
+    }
+
+    #[test]
+    fn a_whitened_program_has_the_step_of_the_program_as_it_stands() {
+        let q = 4;
+        let (metric, r, c, lower, upper) = dense_program();
         let delta = 1e-4;
         let w = Whitening::of(delta, &metric, q).expect("positive definite");
         let plain = Setting {
@@ -525,6 +550,34 @@ mod tests {
             plain.h
         );
         assert!(Whitening::of(0.0, &metric, q).is_none(), "singular: no whitening");
+    }
+
+    #[test]
+    fn a_whitened_program_ends_with_the_bounds_its_step_reaches() {
+        let (metric, r, c, lower, _) = dense_program();
+        // Tighter than the free step of the program (0.13 and 0.19 in h3 and h4).
+        let upper = [0.4, 0.6, 0.1, 0.1];
+        let delta = 1e-4;
+        let every_bound = Setting {
+            delta,
+            metric: &metric,
+            lower: &lower,
+            upper: &upper,
+            constraints: &c,
+            whitening: None,
+        };
+        let (whole, _) = solve_program(&r, every_bound).unwrap();
+        let active = (0..4)
+            .filter(|&j| (whole.h[j] - upper[j]).abs() < 1e-7 || (whole.h[j] - lower[j]).abs() < 1e-7)
+            .count();
+        assert!(active > 0, "a bound binds: {:?}", whole.h);
+        let step = solve(&r, delta, &metric, &lower, &upper, &c).unwrap();
+        for (a, b) in step.h.iter().zip(&whole.h) {
+            assert!((a - b).abs() < 1e-7, "{:?} against {:?}", step.h, whole.h);
+        }
+        for (j, h) in step.h.iter().enumerate() {
+            assert!(*h <= upper[j] + 1e-9 && *h >= lower[j] - 1e-9, "{:?}", step.h);
+        }
     }
 
     #[test]
