@@ -45,8 +45,13 @@ impl Slots {
     }
 }
 
-/// A whole float array (or scalar) as read: where it is, its variable's name, its elements.
-type FloatArray<'a> = (Fmi3Value, &'a str, Vec<f64>);
+/// A whole variable a setter writes: its slot, its name and every element.
+type Whole<'a, T> = (Fmi3Value, &'a str, Vec<T>);
+
+/// The slots and elements of written variables, to stage once their names are no longer needed.
+fn unnamed<T>(wholes: Vec<Whole<'_, T>>) -> Vec<(Fmi3Value, Vec<T>)> {
+    wholes.into_iter().map(|(v, _, all)| (v, all)).collect()
+}
 
 /// `fmi3LogMessageCallback`: the message is plain text, handed to the instance's sink.
 unsafe extern "C" fn log_message(
@@ -349,25 +354,35 @@ impl Instance {
         })
     }
 
-    /// The whole arrays (or scalars) behind `vrs` that a setter writes, each taken once:
-    /// where the value is, its variable's name, and its elements (an array's from
-    /// [`Self::base`]; a scalar is overwritten whole, so it is not read).
-    fn float_arrays(&self, vrs: &[u32]) -> Result<Vec<FloatArray<'_>>, FmuError> {
-        let mut arrays: Vec<FloatArray<'_>> = Vec::new();
-        for vr in vrs {
+    /// The whole variables behind `vrs` with `values` put into their elements, each
+    /// variable taken once, in the order first named: its slot, its name and every
+    /// element (an array's others from `base`; a scalar's one element is its new value).
+    fn with_elements<T: Clone>(
+        &self,
+        vrs: &[u32],
+        values: &[T],
+        base: impl Fn(Fmi3Value, &str) -> Result<Vec<T>, FmuError>,
+    ) -> Result<Vec<Whole<'_, T>>, FmuError> {
+        let mut wholes: Vec<Whole<'_, T>> = Vec::new();
+        for (vr, x) in vrs.iter().zip(values) {
             let (v, name) = self.slot(*vr)?;
-            if !arrays
+            let k = match wholes
                 .iter()
-                .any(|(a, _, _)| a.value_reference == v.value_reference)
+                .position(|(w, _, _)| w.value_reference == v.value_reference)
             {
-                let all = match v.elements > 1 {
-                    true => self.base(v, |t| t.trim().parse().ok(), || self.floats(v, name))?,
-                    false => vec![0.0],
-                };
-                arrays.push((v, name, all));
-            }
+                Some(k) => k,
+                None => {
+                    let all = match v.elements > 1 {
+                        true => base(v, name)?,
+                        false => vec![x.clone()],
+                    };
+                    wholes.push((v, name, all));
+                    wholes.len() - 1
+                }
+            };
+            wholes[k].2[v.element] = x.clone();
         }
-        Ok(arrays)
+        Ok(wholes)
     }
 
     pub(super) fn get_real3(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), FmuError> {
@@ -409,14 +424,9 @@ impl Instance {
                 .map(drop);
         }
         // Each array is read once, takes its new elements, and is written once.
-        let mut arrays = self.float_arrays(vrs)?;
-        for (vr, &x) in vrs.iter().zip(values) {
-            let (v, _) = self.slot(*vr)?;
-            let (_, _, all) = (arrays.iter_mut())
-                .find(|(a, _, _)| a.value_reference == v.value_reference)
-                .expect("every array was read");
-            all[v.element] = x;
-        }
+        let arrays = self.with_elements(vrs, values, |v, name| {
+            self.base(v, |t| t.trim().parse().ok(), || self.floats(v, name))
+        })?;
         for (v, name, all) in &arrays {
             let (v, name) = (*v, *name);
             match v.ty {
@@ -428,8 +438,7 @@ impl Instance {
                 ty => return Err(self.mismatch(name, ty, "a Real")),
             }
         }
-        let written: Vec<(Fmi3Value, Vec<f64>)> = arrays.into_iter().map(|(v, _, all)| (v, all)).collect();
-        for (v, all) in written {
+        for (v, all) in unnamed(arrays) {
             self.stage(v, &all);
         }
         Ok(())
@@ -510,55 +519,52 @@ impl Instance {
     pub(super) fn set_integer3(&mut self, vrs: &[u32], values: &[i64]) -> Result<(), FmuError> {
         use Fmi3Type::{Enumeration, Int8, Int16, Int32, Int64, UInt8, UInt16, UInt32, UInt64};
         assert_eq!(vrs.len(), values.len());
-        for (vr, &x) in vrs.iter().zip(values) {
-            let (v, name) = self.slot(*vr)?;
-            let mut all = if v.elements == 1 {
-                vec![0]
-            } else {
-                self.base(v, |t| t.trim().parse().ok(), || self.integers(v, name))?
-            };
-            all[v.element] = x;
+        let wholes = self.with_elements(vrs, values, |v, name| {
+            self.base(v, |t| t.trim().parse().ok(), || self.integers(v, name))
+        })?;
+        for (v, name, all) in &wholes {
+            let (v, name) = (*v, *name);
             let err = |e: String| self.out_of_range(e);
             match v.ty {
                 Int8 => write!(
                     self,
                     set_int8,
-                    narrow::<i8>(&all, v.ty, name).map_err(err)?,
+                    narrow::<i8>(all, v.ty, name).map_err(err)?,
                     v,
                     "fmi3SetInt8"
                 ),
                 UInt8 => write!(
                     self,
                     set_uint8,
-                    narrow::<u8>(&all, v.ty, name).map_err(err)?,
+                    narrow::<u8>(all, v.ty, name).map_err(err)?,
                     v,
                     "fmi3SetUInt8"
                 ),
                 Int16 => write!(
                     self,
                     set_int16,
-                    narrow::<i16>(&all, v.ty, name).map_err(err)?,
+                    narrow::<i16>(all, v.ty, name).map_err(err)?,
                     v,
                     "fmi3SetInt16"
                 ),
                 UInt16 => write!(
                     self,
                     set_uint16,
-                    narrow::<u16>(&all, v.ty, name).map_err(err)?,
+                    narrow::<u16>(all, v.ty, name).map_err(err)?,
                     v,
                     "fmi3SetUInt16"
                 ),
                 Int32 => write!(
                     self,
                     set_int32,
-                    narrow::<i32>(&all, v.ty, name).map_err(err)?,
+                    narrow::<i32>(all, v.ty, name).map_err(err)?,
                     v,
                     "fmi3SetInt32"
                 ),
                 UInt32 => write!(
                     self,
                     set_uint32,
-                    narrow::<u32>(&all, v.ty, name).map_err(err)?,
+                    narrow::<u32>(all, v.ty, name).map_err(err)?,
                     v,
                     "fmi3SetUInt32"
                 ),
@@ -566,12 +572,14 @@ impl Instance {
                 UInt64 => write!(
                     self,
                     set_uint64,
-                    narrow::<u64>(&all, v.ty, name).map_err(err)?,
+                    narrow::<u64>(all, v.ty, name).map_err(err)?,
                     v,
                     "fmi3SetUInt64"
                 ),
                 ty => return Err(self.mismatch(name, ty, "an Integer")),
             }
+        }
+        for (v, all) in unnamed(wholes) {
             self.stage(v, &all);
         }
         Ok(())
@@ -591,15 +599,14 @@ impl Instance {
     }
 
     pub(super) fn set_boolean3(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), FmuError> {
-        for (vr, &x) in vrs.iter().zip(values) {
-            let (v, name) = self.slot(*vr)?;
-            let mut all = if v.elements == 1 {
-                vec![false]
-            } else {
-                self.base(v, xml_boolean, || self.booleans(v, name))?
-            };
-            all[v.element] = x;
-            write!(self, set_boolean, &all, v, "fmi3SetBoolean");
+        assert_eq!(vrs.len(), values.len());
+        let wholes = self.with_elements(vrs, values, |v, name| {
+            self.base(v, xml_boolean, || self.booleans(v, name))
+        })?;
+        for (v, _, all) in &wholes {
+            write!(self, set_boolean, all, *v, "fmi3SetBoolean");
+        }
+        for (v, all) in unnamed(wholes) {
             self.stage(v, &all);
         }
         Ok(())
@@ -660,14 +667,12 @@ impl Instance {
 
     pub(super) fn set_string3(&mut self, vrs: &[u32], values: &[&str]) -> Result<(), FmuError> {
         assert_eq!(vrs.len(), values.len());
-        for (vr, &x) in vrs.iter().zip(values) {
-            let (v, name) = self.slot(*vr)?;
-            let mut all = if v.elements == 1 {
-                vec![String::new()]
-            } else {
-                self.base(v, |t| Some(t.to_owned()), || self.texts(v, name))?
-            };
-            all[v.element] = x.to_owned();
+        let owned: Vec<String> = values.iter().map(|x| x.to_string()).collect();
+        let wholes = self.with_elements(vrs, &owned, |v, name| {
+            self.base(v, |t| Some(t.to_owned()), || self.texts(v, name))
+        })?;
+        for (v, name, all) in &wholes {
+            let (v, name) = (*v, *name);
             let b = self.b3();
             if v.ty == Fmi3Type::Binary {
                 let bytes = all
@@ -709,6 +714,8 @@ impl Instance {
             } else {
                 return Err(self.mismatch(name, v.ty, "a String"));
             }
+        }
+        for (v, all) in unnamed(wholes) {
             self.stage(v, &all);
         }
         Ok(())
