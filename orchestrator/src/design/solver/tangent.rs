@@ -113,16 +113,18 @@ pub fn solve(
         }
     }
     // The bounds in the working set: all of them unless whitened.
-    let (mut low, mut high) = match whitening {
-        Some(_) => (
-            vec![f64::NEG_INFINITY; lower.len()],
-            vec![f64::INFINITY; upper.len()],
-        ),
-        None => (lower.to_vec(), upper.to_vec()),
-    };
+    let mut bounded = vec![whitening.is_none(); lower.len()];
     loop {
         let set: Vec<usize> = (0..rows.len()).filter(|&i| kept[i]).collect();
         let sub: Vec<Row> = set.iter().map(|&i| rows[i].clone()).collect();
+        let kept_or = |bounds: &[f64], free: f64| -> Vec<f64> {
+            bounds
+                .iter()
+                .zip(&bounded)
+                .map(|(&b, &k)| if k { b } else { free })
+                .collect()
+        };
+        let (low, high) = (kept_or(lower, f64::NEG_INFINITY), kept_or(upper, f64::INFINITY));
         let setting = Setting {
             delta,
             metric,
@@ -145,9 +147,8 @@ pub fn solve(
             }
         }
         for (j, &h) in solved.h.iter().enumerate() {
-            let left_out = low[j] != lower[j] || high[j] != upper[j];
-            if left_out && (h > upper[j] || h < lower[j]) {
-                (low[j], high[j]) = (lower[j], upper[j]);
+            if !bounded[j] && (h > upper[j] || h < lower[j]) {
+                bounded[j] = true;
                 grown = true;
             }
         }
@@ -464,13 +465,33 @@ mod tests {
         );
     }
 
-    /// A dense, badly conditioned metric (rank 2 of 4 plus a small delta), bounds on both
-    /// sides, a half-space and an L1 budget: the whitened program and the program as it
-    /// stands give the same step and multipliers.
-    /// A program under a rank-deficient metric with two-sided bounds, a half-space and an
-    /// L1 budget: metric, rows, step constraints, lower and upper bounds.
-    #[allow(clippy::type_complexity)]
-    fn dense_program() -> (Vec<f64>, Vec<Row>, StepConstraints, [f64; 4], [f64; 4]) {
+    /// A program under a dense, badly conditioned metric (rank 2 of 4 plus a small delta),
+    /// with bounds on both sides, a half-space and an L1 budget.
+    struct DenseProgram {
+        metric: Vec<f64>,
+        rows: Vec<Row>,
+        constraints: StepConstraints,
+        lower: [f64; 4],
+        upper: [f64; 4],
+    }
+
+    impl DenseProgram {
+        const DELTA: f64 = 1e-4;
+
+        /// The program as it stands, with every bound and no whitening.
+        fn plain(&self) -> Setting<'_> {
+            Setting {
+                delta: Self::DELTA,
+                metric: &self.metric,
+                lower: &self.lower,
+                upper: &self.upper,
+                constraints: &self.constraints,
+                whitening: None,
+            }
+        }
+    }
+
+    fn dense_program() -> DenseProgram {
         let q = 4;
         let (u, v) = ([1.0, 2.0, -1.0, 0.5], [0.0, 1.0, 3.0, -2.0]);
         let metric: Vec<f64> = (0..q * q)
@@ -510,29 +531,30 @@ mod tests {
             [-0.5, -0.25, -2.0, f64::NEG_INFINITY],
             [0.4, 0.6, f64::INFINITY, 0.5],
         );
-        (metric, r, c, lower, upper)
+        DenseProgram {
+            metric,
+            rows: r,
+            constraints: c,
+            lower,
+            upper,
+        }
     }
 
+    /// The whitened program and the program as it stands give the same step and
+    /// multipliers.
     #[test]
     fn a_whitened_program_has_the_step_of_the_program_as_it_stands() {
         let q = 4;
-        let (metric, r, c, lower, upper) = dense_program();
-        let delta = 1e-4;
-        let w = Whitening::of(delta, &metric, q).expect("positive definite");
-        let plain = Setting {
-            delta,
-            metric: &metric,
-            lower: &lower,
-            upper: &upper,
-            constraints: &c,
-            whitening: None,
-        };
+        let program = dense_program();
+        let (metric, r) = (&program.metric, &program.rows);
+        let w = Whitening::of(DenseProgram::DELTA, metric, q).expect("positive definite");
+        let plain = program.plain();
         let white = Setting {
             whitening: Some(&w),
             ..plain
         };
-        let (white, status) = solve_program(&r, white).unwrap();
-        let (plain, _) = solve_program(&r, plain).unwrap();
+        let (white, status) = solve_program(r, white).unwrap();
+        let (plain, _) = solve_program(r, plain).unwrap();
         assert_eq!(status, SolverStatus::Solved);
         for (a, b) in white.h.iter().zip(&plain.h) {
             assert!((a - b).abs() < 1e-7, "{:?} against {:?}", white.h, plain.h);
@@ -549,29 +571,29 @@ mod tests {
             "a step that moves: {:?}",
             plain.h
         );
-        assert!(Whitening::of(0.0, &metric, q).is_none(), "singular: no whitening");
+        assert!(Whitening::of(0.0, metric, q).is_none(), "singular: no whitening");
     }
 
     #[test]
     fn a_whitened_program_ends_with_the_bounds_its_step_reaches() {
-        let (metric, r, c, lower, _) = dense_program();
+        let mut program = dense_program();
         // Tighter than the free step of the program (0.13 and 0.19 in h3 and h4).
-        let upper = [0.4, 0.6, 0.1, 0.1];
-        let delta = 1e-4;
-        let every_bound = Setting {
-            delta,
-            metric: &metric,
-            lower: &lower,
-            upper: &upper,
-            constraints: &c,
-            whitening: None,
-        };
-        let (whole, _) = solve_program(&r, every_bound).unwrap();
+        program.upper = [0.4, 0.6, 0.1, 0.1];
+        let (r, lower, upper) = (&program.rows, program.lower, program.upper);
+        let (whole, _) = solve_program(r, program.plain()).unwrap();
         let active = (0..4)
             .filter(|&j| (whole.h[j] - upper[j]).abs() < 1e-7 || (whole.h[j] - lower[j]).abs() < 1e-7)
             .count();
         assert!(active > 0, "a bound binds: {:?}", whole.h);
-        let step = solve(&r, delta, &metric, &lower, &upper, &c).unwrap();
+        let step = solve(
+            r,
+            DenseProgram::DELTA,
+            &program.metric,
+            &lower,
+            &upper,
+            &program.constraints,
+        )
+        .unwrap();
         for (a, b) in step.h.iter().zip(&whole.h) {
             assert!((a - b).abs() < 1e-7, "{:?} against {:?}", step.h, whole.h);
         }

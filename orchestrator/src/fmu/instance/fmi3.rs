@@ -568,7 +568,7 @@ impl Instance {
                     v,
                     "fmi3SetUInt32"
                 ),
-                Int64 | Enumeration => write!(self, set_int64, &all, v, "fmi3SetInt64"),
+                Int64 | Enumeration => write!(self, set_int64, all, v, "fmi3SetInt64"),
                 UInt64 => write!(
                     self,
                     set_uint64,
